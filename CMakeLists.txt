@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(simcov VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+add_compile_options(-Wall -Wextra)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(SimcovHelpers)
+
+find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(absl CONFIG REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Bullet REQUIRED)
+find_package(PostgreSQL REQUIRED)
+find_package(Pagmo CONFIG REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+enable_testing()
+
+# Where binaries land, so the supervisor and tests find sibling executables.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(SIMCOV_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+set(SIMCOV_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
+
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(proto)
+add_subdirectory(world)
+add_subdirectory(services)
+add_subdirectory(agents)
+add_subdirectory(storage)
+add_subdirectory(cli)
+add_subdirectory(tests)
+add_subdirectory(bench)

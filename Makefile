@@ -1,0 +1,40 @@
+# simcov — the two commands are `make demo` and `make test`; everything else
+# here is what they are made of.
+
+BUILD_DIR ?= build
+BUILD_TYPE ?= RelWithDebInfo
+JOBS ?= $(shell nproc)
+CTEST_ARGS ?=
+
+.PHONY: all deps configure build test demo bench fuzz format clean
+
+all: build
+
+deps:
+	@scripts/deps.sh
+
+$(BUILD_DIR)/build.ninja: | deps
+	cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE)
+
+configure: deps $(BUILD_DIR)/build.ninja
+
+build: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+test: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) $(CTEST_ARGS)
+
+demo: build
+	scripts/demo.sh $(BUILD_DIR)
+
+bench: build
+	scripts/bench.sh $(BUILD_DIR)
+
+fuzz: build
+	scripts/fuzz.sh $(BUILD_DIR) $(or $(FUZZ_SECONDS),60)
+
+format:
+	@git ls-files '*.h' '*.cc' '*.proto' | xargs clang-format -i
+
+clean:
+	rm -rf $(BUILD_DIR)
