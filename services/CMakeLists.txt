@@ -1,1 +1,6 @@
-# (components are added here)
+add_subdirectory(common)
+add_subdirectory(world)
+add_subdirectory(perception)
+add_subdirectory(constellation)
+add_subdirectory(broker)
+add_subdirectory(dashboard)

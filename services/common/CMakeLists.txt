@@ -1,0 +1,1 @@
+# simcov common service

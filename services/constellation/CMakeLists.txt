@@ -1,0 +1,1 @@
+# simcov constellation service

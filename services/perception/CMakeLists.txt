@@ -1,0 +1,1 @@
+# simcov perception service

@@ -1,0 +1,1 @@
+# simcov world service
