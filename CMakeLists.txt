@@ -12,6 +12,7 @@ add_compile_options(-Wall -Wextra)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SimcovHelpers)
+include(SimcovProto)
 
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)

@@ -1,30 +1,24 @@
-# The simcov.v1 contracts, compiled into one library.
+# The simcov.v1 contracts (and the standard health protocol that clients use
+# to wait for readiness), compiled into one library.
 set(SIMCOV_PROTOS
     simcov/v1/common.proto
     simcov/v1/world.proto
     simcov/v1/perception.proto
     simcov/v1/constellation.proto
     simcov/v1/broker.proto)
-set(SIMCOV_PROTO_FILES)
+set(present grpc/health/v1/health.proto)
 foreach(p ${SIMCOV_PROTOS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${p})
-    list(APPEND SIMCOV_PROTO_FILES ${p})
+    list(APPEND present ${p})
   endif()
 endforeach()
 
-add_library(simcov_proto ${SIMCOV_PROTO_FILES})
+simcov_proto_library(simcov_proto ROOT ${CMAKE_CURRENT_SOURCE_DIR}
+                     PROTOS ${present})
 add_library(simcov::proto ALIAS simcov_proto)
-set(SIMCOV_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
-file(MAKE_DIRECTORY ${SIMCOV_PROTO_OUT})
-target_include_directories(simcov_proto PUBLIC ${SIMCOV_PROTO_OUT})
-target_link_libraries(simcov_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
-protobuf_generate(TARGET simcov_proto LANGUAGE cpp
-                  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
-                  PROTOC_OUT_DIR ${SIMCOV_PROTO_OUT})
-protobuf_generate(TARGET simcov_proto LANGUAGE grpc
-                  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
-                  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
-                  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
-                  PROTOC_OUT_DIR ${SIMCOV_PROTO_OUT})
-# Generated code is not ours to keep warning-free.
-target_compile_options(simcov_proto PRIVATE -Wno-unused-parameter)
+
+# Test-only client of the reflection protocol. Must not be linked together
+# with gRPC's reflection library (same message names).
+simcov_proto_library(simcov_reflection_client_proto
+                     ROOT ${CMAKE_CURRENT_SOURCE_DIR}
+                     PROTOS testing/reflection_client.proto)

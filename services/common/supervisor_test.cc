@@ -1,0 +1,165 @@
+#include "services/common/supervisor.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+namespace simcov::rpc {
+namespace {
+
+// True while `pid` exists and is not a zombie.
+bool IsRunning(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string pid_field, comm, state;
+  if (!(stat >> pid_field >> comm >> state)) return false;
+  return state != "Z" && state != "X";
+}
+
+// Pids of live processes whose parent is `parent`.
+std::vector<pid_t> ChildrenOf(pid_t parent) {
+  std::vector<pid_t> out;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream status(entry.path() / "status");
+    std::string line;
+    while (std::getline(status, line)) {
+      if (line.rfind("PPid:", 0) == 0) {
+        if (std::stoi(line.substr(5)) == parent && IsRunning(std::stoi(name))) {
+          out.push_back(std::stoi(name));
+        }
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+ChildSpec Testd(const std::string& name, std::vector<std::string> extra = {}) {
+  ChildSpec spec;
+  spec.name = name;
+  spec.binary = "simcov-testd";
+  spec.args = {"--log-level", "warn"};
+  spec.args.insert(spec.args.end(), extra.begin(), extra.end());
+  spec.ready_timeout = std::chrono::seconds(10);
+  return spec;
+}
+
+TEST(Supervisor, ReportsAKilledChildAndLeavesNoChildBehind) {
+  std::vector<pid_t> pids;
+  {
+    Supervisor supervisor;
+    auto a = supervisor.Start(Testd("alpha"));
+    auto b = supervisor.Start(Testd("beta"));
+    ASSERT_TRUE(a.ok()) << a.status();
+    ASSERT_TRUE(b.ok()) << b.status();
+    EXPECT_NE(*a, *b);
+    pids = supervisor.RunningPids();
+    ASSERT_EQ(pids.size(), 2u);
+    EXPECT_TRUE(supervisor.CheckAlive().ok());
+
+    ASSERT_EQ(kill(pids[1], SIGKILL), 0);
+    absl::Status alive;
+    for (int i = 0; i < 400 && alive.ok(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      alive = supervisor.CheckAlive();
+    }
+    ASSERT_FALSE(alive.ok());
+    EXPECT_NE(alive.message().find("beta"), std::string::npos) << alive;
+    EXPECT_NE(alive.message().find("signal 9"), std::string::npos) << alive;
+    std::vector<ChildExit> exited = supervisor.PollExited();
+    ASSERT_EQ(exited.size(), 1u);
+    EXPECT_EQ(exited[0].name, "beta");
+    EXPECT_EQ(exited[0].signal, SIGKILL);
+    EXPECT_EQ(supervisor.RunningPids(), std::vector<pid_t>{pids[0]});
+
+    supervisor.StopAll();
+    EXPECT_TRUE(supervisor.RunningPids().empty());
+  }
+  for (pid_t pid : pids) EXPECT_FALSE(IsRunning(pid)) << pid;
+  EXPECT_TRUE(ChildrenOf(getpid()).empty());
+}
+
+TEST(Supervisor, StartFailureNamesTheBinaryAndQuotesItsStderr) {
+  Supervisor supervisor;
+  auto address = supervisor.Start(Testd("grumpy", {"--fail-at-start"}));
+  ASSERT_FALSE(address.ok());
+  const std::string message(address.status().message());
+  EXPECT_NE(message.find("grumpy"), std::string::npos) << message;
+  EXPECT_NE(message.find("code 4"), std::string::npos) << message;
+  EXPECT_NE(message.find("refusing to start"), std::string::npos) << message;
+  EXPECT_TRUE(supervisor.RunningPids().empty());
+
+  ChildSpec ghost;
+  ghost.name = "ghost";
+  ghost.binary = "/nonexistent/simcov-x";
+  auto missing = supervisor.Start(ghost);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_TRUE(absl::IsNotFound(missing.status()));
+}
+
+TEST(Supervisor, ChildThatDiesLaterIsReported) {
+  Supervisor supervisor;
+  auto address = supervisor.Start(Testd("short", {"--exit-after-ms", "300"}));
+  ASSERT_TRUE(address.ok()) << address.status();
+  std::vector<ChildExit> exited;
+  for (int i = 0; i < 600 && exited.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    exited = supervisor.PollExited();
+  }
+  ASSERT_EQ(exited.size(), 1u);
+  EXPECT_EQ(exited[0].exit_code, 3);
+  EXPECT_NE(exited[0].stderr_tail.find("exiting after 300 ms"),
+            std::string::npos);
+}
+
+TEST(Supervisor, ChildrenDieWithTheirParent) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t parent = fork();
+  if (parent == 0) {
+    // A parent that starts two services and then hangs until killed. No gRPC
+    // after fork: wait only for the listening line.
+    close(fds[0]);
+    Supervisor supervisor;
+    for (const char* name : {"orphan-a", "orphan-b"}) {
+      ChildSpec spec = Testd(name);
+      spec.wait_for_health = false;
+      if (!supervisor.Start(spec).ok()) _exit(2);
+    }
+    for (pid_t pid : supervisor.RunningPids()) {
+      [[maybe_unused]] ssize_t n = write(fds[1], &pid, sizeof pid);
+    }
+    close(fds[1]);
+    pause();
+    _exit(0);
+  }
+  close(fds[1]);
+  std::vector<pid_t> grandchildren(2);
+  ASSERT_EQ(read(fds[0], grandchildren.data(), sizeof(pid_t) * 2),
+            static_cast<ssize_t>(sizeof(pid_t) * 2));
+  close(fds[0]);
+  for (pid_t pid : grandchildren) ASSERT_TRUE(IsRunning(pid));
+
+  ASSERT_EQ(kill(parent, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(parent, &status, 0), parent);
+  const auto give_up =
+      std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  bool any = true;
+  while (any && std::chrono::steady_clock::now() < give_up) {
+    any = IsRunning(grandchildren[0]) || IsRunning(grandchildren[1]);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_FALSE(any) << "children outlived their parent";
+}
+
+}  // namespace
+}  // namespace simcov::rpc
