@@ -107,8 +107,20 @@ absl::StatusOr<std::string> Supervisor::Start(const ChildSpec& spec) {
   }
   Child child;
   child.name = spec.name;
-  child.out_path = absl::StrCat(log_dir_, "/", spec.name, ".out");
-  child.err_path = absl::StrCat(log_dir_, "/", spec.name, ".err");
+  // A fresh pair of files per start; created here, before the fork, so the
+  // listening line read below cannot come from an earlier run.
+  const std::string stem =
+      absl::StrCat(log_dir_, "/", spec.name, "-", ++starts_);
+  child.out_path = stem + ".out";
+  child.err_path = stem + ".err";
+  for (const std::string& path : {child.out_path, child.err_path}) {
+    const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) {
+      return absl::InternalError(absl::StrCat(
+          spec.name, ": cannot create ", path, ": ", std::strerror(errno)));
+    }
+    close(fd);
+  }
 
   std::vector<std::string> argv_storage = {binary};
   argv_storage.insert(argv_storage.end(), spec.args.begin(), spec.args.end());
@@ -127,10 +139,8 @@ absl::StatusOr<std::string> Supervisor::Start(const ChildSpec& spec) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);
     setpgid(0, 0);
-    const int out = open(child.out_path.c_str(),
-                         O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    const int err = open(child.err_path.c_str(),
-                         O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    const int out = open(child.out_path.c_str(), O_WRONLY | O_CLOEXEC);
+    const int err = open(child.err_path.c_str(), O_WRONLY | O_CLOEXEC);
     if (out < 0 || err < 0) _exit(126);
     dup2(out, STDOUT_FILENO);
     dup2(err, STDERR_FILENO);

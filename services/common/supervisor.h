@@ -78,6 +78,7 @@ class Supervisor {
   ChildExit Reaped(const Child& child, int wait_status) const;
 
   std::string log_dir_;
+  int starts_ = 0;  // numbers the log files of each start
   std::vector<Child> running_;
   std::vector<ChildExit> exited_;  // reaped but not yet reported
 };
