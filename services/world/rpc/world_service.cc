@@ -1,0 +1,268 @@
+#include "services/world/rpc/world_service.h"
+
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+#include "services/common/status.h"
+#include "services/world/rpc/convert.h"
+#include "spdlog/spdlog.h"
+#include "world/scenario.h"
+
+namespace simcov::world::rpc {
+namespace {
+
+void SnapshotToProto(const Simulation& sim, bool running, size_t log_from,
+                     v1::StateSnapshot* out) {
+  out->set_tick(static_cast<uint64_t>(sim.tick()));
+  out->set_sim_time_s(sim.sim_time_s());
+  for (int id = 1; id <= sim.drone_count(); ++id) {
+    DroneStateToProto(sim.drone(id), out->add_drones());
+  }
+  out->set_running(running);
+  out->set_mission_over(sim.mission_over());
+  const std::vector<GroupResult>& log = sim.capture_log();
+  for (size_t i = log_from; i < log.size(); ++i) {
+    GroupResultToProto(log[i], out->add_groups());
+  }
+}
+
+}  // namespace
+
+grpc::Status WorldDriveImpl::Drive(
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<v1::Observation, v1::DriveCommand>* stream) {
+  return simcov::rpc::Guard("WorldDrive.Drive", [&]() -> absl::Status {
+    v1::DriveCommand join;
+    if (!stream->Read(&join)) {
+      return absl::InvalidArgumentError(
+          "the stream must start with a DriveCommand carrying drone_id");
+    }
+    const int id =
+        static_cast<int>(std::min<uint32_t>(join.drone_id(), 1u << 30));
+    absl::StatusOr<int64_t> generation = host_->Join(id);
+    if (!generation.ok()) return generation.status();
+    spdlog::debug("drone {} joined", id);
+    v1::DriveCommand in;
+    while (true) {
+      ObservationView view;
+      if (!host_->AwaitObservation(id, *generation, &view)) {
+        return absl::CancelledError(
+            "the mission was replaced or the server "
+            "is shutting down");
+      }
+      v1::Observation obs;
+      ObservationToProto(view, &obs);
+      if (context->IsCancelled() || !stream->Write(obs)) {
+        host_->Leave(id, *generation);
+        return absl::CancelledError("stream closed by the client");
+      }
+      if (view.mission_over) return absl::OkStatus();
+      if (!stream->Read(&in)) {
+        host_->Leave(id, *generation);
+        return absl::OkStatus();
+      }
+      DroneCommand command;
+      absl::Status pre = CommandFromProto(in, &command);
+      if (pre.ok() && in.drone_id() != 0 &&
+          static_cast<int>(in.drone_id()) != id) {
+        pre = absl::InvalidArgumentError(
+            absl::StrCat("drone_id must be ", id,
+                         " (this stream's drone) or 0, got ", in.drone_id()));
+      }
+      host_->Submit(id, *generation, command, pre);
+    }
+  });
+}
+
+grpc::Status WorldDriveImpl::GetDepthFrame(grpc::ServerContext*,
+                                           const v1::DepthFrameRequest* request,
+                                           v1::DepthFrame* response) {
+  return simcov::rpc::Guard("WorldDrive.GetDepthFrame", [&]() -> absl::Status {
+    std::shared_ptr<const DepthFrame> frame;
+    absl::Status found;
+    absl::Status read = host_->Read([&](const Simulation& sim) {
+      const uint32_t id = request->drone_id();
+      if (id < 1 || id > static_cast<uint32_t>(sim.drone_count())) {
+        found = absl::NotFoundError(absl::StrCat(
+            "drone_id must be in [1, ", sim.drone_count(), "], got ", id));
+        return;
+      }
+      const int64_t tick = request->tick() == 0
+                               ? -1
+                               : static_cast<int64_t>(std::min<uint64_t>(
+                                     request->tick(), uint64_t{1} << 62));
+      frame = sim.Frame(static_cast<int>(id), tick);
+      if (!frame) {
+        found = absl::NotFoundError(
+            absl::StrCat("no frame of drone ", id, " at tick ", request->tick(),
+                         " (frames are rendered at camera rate; the last ",
+                         sim.config().frames_kept, " are kept)"));
+      }
+    });
+    if (!read.ok()) return read;
+    if (!found.ok()) return found;
+    FrameToProto(*frame, response);
+    return absl::OkStatus();
+  });
+}
+
+grpc::Status WorldAdminImpl::LoadScenario(
+    grpc::ServerContext*, const v1::LoadScenarioRequest* request,
+    v1::ScenarioSummary* response) {
+  return simcov::rpc::Guard("WorldAdmin.LoadScenario", [&]() -> absl::Status {
+    absl::StatusOr<ScenarioSpec> scenario;
+    switch (request->source_case()) {
+      case v1::LoadScenarioRequest::kYaml:
+        scenario = ParseScenario(request->yaml(), request->source_name().empty()
+                                                      ? "scenario"
+                                                      : request->source_name());
+        break;
+      case v1::LoadScenarioRequest::kPath:
+        scenario = LoadScenarioFile(request->path());
+        break;
+      case v1::LoadScenarioRequest::SOURCE_NOT_SET:
+        return absl::InvalidArgumentError("yaml or path is required");
+    }
+    if (!scenario.ok()) {
+      if (absl::IsNotFound(scenario.status())) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("path: ", scenario.status().message()));
+      }
+      return scenario.status();
+    }
+    if (request->drone_count() < 1 || request->drone_count() > 256) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "drone_count must be in [1, 256], got ", request->drone_count()));
+    }
+    WorldConfig config = defaults_;
+    if (absl::Status s = ConfigFromProto(request->config(), &config); !s.ok()) {
+      return s;
+    }
+    if (absl::Status s = config.Validate(); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("config.", s.message()));
+    }
+    if (absl::Status s =
+            host_->Load(*scenario, static_cast<int>(request->drone_count()),
+                        request->seed(), config);
+        !s.ok()) {
+      return s;
+    }
+    return host_->Read(
+        [&](const Simulation& sim) { SummaryToProto(sim, response); });
+  });
+}
+
+grpc::Status WorldAdminImpl::Start(grpc::ServerContext*,
+                                   const v1::StartRequest* request,
+                                   v1::StartResponse*) {
+  return simcov::rpc::Guard("WorldAdmin.Start", [&]() -> absl::Status {
+    return host_->Start(request->realtime_factor());
+  });
+}
+
+grpc::Status WorldAdminImpl::Stop(grpc::ServerContext*, const v1::StopRequest*,
+                                  v1::Stats* response) {
+  return simcov::rpc::Guard("WorldAdmin.Stop", [&]() -> absl::Status {
+    if (absl::Status s = host_->Stop(); !s.ok()) return s;
+    const double wall = host_->wall_time_s();
+    return host_->Read([&](const Simulation& sim) {
+      StatsToProto(sim, wall, false, response);
+    });
+  });
+}
+
+grpc::Status WorldAdminImpl::GetGroundTruth(grpc::ServerContext*,
+                                            const v1::GroundTruthRequest*,
+                                            v1::GroundTruth* response) {
+  return simcov::rpc::Guard("WorldAdmin.GetGroundTruth", [&]() -> absl::Status {
+    return host_->Read(
+        [&](const Simulation& sim) { GroundTruthToProto(sim, response); });
+  });
+}
+
+grpc::Status WorldAdminImpl::GetCoverage(grpc::ServerContext*,
+                                         const v1::CoverageRequest*,
+                                         v1::Coverage* response) {
+  return simcov::rpc::Guard("WorldAdmin.GetCoverage", [&]() -> absl::Status {
+    return host_->Read(
+        [&](const Simulation& sim) { CoverageToProto(sim, response); });
+  });
+}
+
+grpc::Status WorldAdminImpl::GetStats(grpc::ServerContext*,
+                                      const v1::StatsRequest*,
+                                      v1::Stats* response) {
+  return simcov::rpc::Guard("WorldAdmin.GetStats", [&]() -> absl::Status {
+    const double wall = host_->wall_time_s();
+    const bool running = host_->running();
+    return host_->Read([&](const Simulation& sim) {
+      StatsToProto(sim, wall, running, response);
+    });
+  });
+}
+
+grpc::Status WorldAdminImpl::GetSnapshot(grpc::ServerContext*,
+                                         const v1::SnapshotRequest*,
+                                         v1::StateSnapshot* response) {
+  return simcov::rpc::Guard("WorldAdmin.GetSnapshot", [&]() -> absl::Status {
+    const bool running = host_->running();
+    return host_->Read([&](const Simulation& sim) {
+      size_t from = sim.capture_log().size();
+      while (from > 0 && sim.capture_log()[from - 1].tick == sim.tick() - 1) {
+        --from;
+      }
+      SnapshotToProto(sim, running, from, response);
+    });
+  });
+}
+
+grpc::Status WorldAdminImpl::WatchState(
+    grpc::ServerContext* context, const v1::WatchStateRequest* request,
+    grpc::ServerWriter<v1::StateSnapshot>* writer) {
+  return simcov::rpc::Guard("WorldAdmin.WatchState", [&]() -> absl::Status {
+    const int64_t every = std::max<uint32_t>(1, request->every_ticks());
+    const int64_t generation = host_->generation();
+    size_t log_from = 0;
+    int64_t last_sent = -1;
+    while (!context->IsCancelled()) {
+      if (host_->generation() != generation) {
+        return absl::CancelledError("a new scenario was loaded");
+      }
+      const int64_t want = last_sent < 0 ? -1 : last_sent + every - 1;
+      host_->AwaitTick(want, std::chrono::milliseconds(200));
+      v1::StateSnapshot snap;
+      bool over = false, send = false;
+      const bool running = host_->running();
+      absl::Status read = host_->Read([&](const Simulation& sim) {
+        over = sim.mission_over();
+        if (last_sent < 0 || sim.tick() >= last_sent + every || over) {
+          if (sim.tick() == last_sent) return;
+          SnapshotToProto(sim, running, log_from, &snap);
+          log_from = sim.capture_log().size();
+          last_sent = sim.tick();
+          send = true;
+        }
+      });
+      if (!read.ok()) return read;
+      if (send && !writer->Write(snap)) return absl::OkStatus();
+      if (over) return absl::OkStatus();
+    }
+    return absl::OkStatus();
+  });
+}
+
+grpc::Status WorldAdminImpl::GetCaptureLog(grpc::ServerContext*,
+                                           const v1::CaptureLogRequest* request,
+                                           v1::CaptureLog* response) {
+  return simcov::rpc::Guard("WorldAdmin.GetCaptureLog", [&]() -> absl::Status {
+    return host_->Read([&](const Simulation& sim) {
+      for (const GroupResult& r : sim.capture_log()) {
+        if (static_cast<uint64_t>(r.tick) >= request->since_tick()) {
+          GroupResultToProto(r, response->add_groups());
+        }
+      }
+    });
+  });
+}
+
+}  // namespace simcov::world::rpc

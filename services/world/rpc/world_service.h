@@ -1,0 +1,71 @@
+// gRPC faces of the world: WorldDrive (agents, perception) and WorldAdmin
+// (CLI, tests, dashboard), both over one MissionHost.
+#ifndef SIMCOV_SERVICES_WORLD_RPC_WORLD_SERVICE_H_
+#define SIMCOV_SERVICES_WORLD_RPC_WORLD_SERVICE_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include "simcov/v1/world.grpc.pb.h"
+#include "world/config.h"
+#include "world/mission_host.h"
+
+namespace simcov::world::rpc {
+
+class WorldDriveImpl final : public v1::WorldDrive::Service {
+ public:
+  explicit WorldDriveImpl(MissionHost* host) : host_(host) {}
+
+  grpc::Status Drive(
+      grpc::ServerContext* context,
+      grpc::ServerReaderWriter<v1::Observation, v1::DriveCommand>* stream)
+      override;
+  grpc::Status GetDepthFrame(grpc::ServerContext* context,
+                             const v1::DepthFrameRequest* request,
+                             v1::DepthFrame* response) override;
+
+ private:
+  MissionHost* host_;
+};
+
+class WorldAdminImpl final : public v1::WorldAdmin::Service {
+ public:
+  // `defaults` is the config a LoadScenario's zero fields fall back to.
+  WorldAdminImpl(MissionHost* host, const WorldConfig& defaults)
+      : host_(host), defaults_(defaults) {}
+
+  grpc::Status LoadScenario(grpc::ServerContext* context,
+                            const v1::LoadScenarioRequest* request,
+                            v1::ScenarioSummary* response) override;
+  grpc::Status Start(grpc::ServerContext* context,
+                     const v1::StartRequest* request,
+                     v1::StartResponse* response) override;
+  grpc::Status Stop(grpc::ServerContext* context,
+                    const v1::StopRequest* request,
+                    v1::Stats* response) override;
+  grpc::Status GetGroundTruth(grpc::ServerContext* context,
+                              const v1::GroundTruthRequest* request,
+                              v1::GroundTruth* response) override;
+  grpc::Status GetCoverage(grpc::ServerContext* context,
+                           const v1::CoverageRequest* request,
+                           v1::Coverage* response) override;
+  grpc::Status GetStats(grpc::ServerContext* context,
+                        const v1::StatsRequest* request,
+                        v1::Stats* response) override;
+  grpc::Status GetSnapshot(grpc::ServerContext* context,
+                           const v1::SnapshotRequest* request,
+                           v1::StateSnapshot* response) override;
+  grpc::Status WatchState(
+      grpc::ServerContext* context, const v1::WatchStateRequest* request,
+      grpc::ServerWriter<v1::StateSnapshot>* writer) override;
+  grpc::Status GetCaptureLog(grpc::ServerContext* context,
+                             const v1::CaptureLogRequest* request,
+                             v1::CaptureLog* response) override;
+
+ private:
+  MissionHost* host_;
+  WorldConfig defaults_;
+};
+
+}  // namespace simcov::world::rpc
+
+#endif  // SIMCOV_SERVICES_WORLD_RPC_WORLD_SERVICE_H_

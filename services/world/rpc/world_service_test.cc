@@ -1,0 +1,332 @@
+// Service test: a real gRPC server on 127.0.0.1:0 with both world faces;
+// scripted drones drive it through the lockstep stream.
+#include "services/world/rpc/world_service.h"
+
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "services/common/client.h"
+
+namespace simcov::world::rpc {
+namespace {
+
+constexpr char kScenario[] = R"(name: two-blocks
+area: {size_x_m: 240, size_y_m: 240}
+objects:
+  - id: block-1
+    box: {center_m: [60, -40], size_m: [20, 12], height_m: 18, yaw_deg: 15}
+  - id: block-2
+    box: {center_m: [-70, 55], size_m: [30, 16], height_m: 26, yaw_deg: 0}
+obstacles:
+  - box: {center_m: [0, 60], size_m: [3, 3], height_m: 30, yaw_deg: 0}
+)";
+
+class WorldServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    drive_ = std::make_unique<WorldDriveImpl>(&host_);
+    admin_ = std::make_unique<WorldAdminImpl>(&host_, WorldConfig{});
+    grpc::ServerBuilder builder;
+    int port = 0;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
+                             &port);
+    builder.RegisterService(drive_.get());
+    builder.RegisterService(admin_.get());
+    server_ = builder.BuildAndStart();
+    ASSERT_NE(server_, nullptr);
+    channel_ = simcov::rpc::MakeChannel("127.0.0.1:" + std::to_string(port));
+    drive_stub_ = v1::WorldDrive::NewStub(channel_);
+    admin_stub_ = v1::WorldAdmin::NewStub(channel_);
+  }
+  void TearDown() override {
+    host_.Shutdown();
+    server_->Shutdown(std::chrono::system_clock::now() +
+                      std::chrono::seconds(2));
+  }
+
+  grpc::Status Load(int drones, double max_time_s, uint64_t seed = 3) {
+    v1::LoadScenarioRequest req;
+    req.set_yaml(kScenario);
+    req.set_source_name("two-blocks.yaml");
+    req.set_drone_count(drones);
+    req.set_seed(seed);
+    req.mutable_config()->set_max_sim_time_s(max_time_s);
+    req.mutable_config()->set_depth_noise_stddev_m(0.02);
+    v1::ScenarioSummary summary;
+    grpc::ClientContext ctx;
+    return admin_stub_->LoadScenario(&ctx, req, &summary);
+  }
+  grpc::Status Start() {
+    grpc::ClientContext ctx;
+    v1::StartResponse resp;
+    return admin_stub_->Start(&ctx, v1::StartRequest(), &resp);
+  }
+
+  // Drone `id` follows its script until mission_over; returns its trajectory
+  // (x, y, z, yaw per tick) and the number of observations.
+  struct Trace {
+    std::vector<double> samples;
+    int observations = 0;
+    int frames = 0;
+    bool over = false;
+    std::vector<v1::CommandStatus> errors;
+  };
+  Trace Fly(int id, bool send_nan_at_50 = false) {
+    Trace trace;
+    grpc::ClientContext ctx;
+    auto stream = drive_stub_->Drive(&ctx);
+    v1::DriveCommand join;
+    join.set_drone_id(id);
+    if (!stream->Write(join)) return trace;
+    v1::Observation obs;
+    while (stream->Read(&obs)) {
+      ++trace.observations;
+      const v1::DroneState& s = obs.state();
+      trace.samples.insert(
+          trace.samples.end(),
+          {s.position().x(), s.position().y(), s.position().z(), s.yaw()});
+      if (obs.command_status().code() != 0)
+        trace.errors.push_back(obs.command_status());
+      if (obs.frame_ready()) {
+        ++trace.frames;
+        if (obs.tick() % 200 == 0) {
+          v1::DepthFrameRequest fr;
+          fr.set_drone_id(id);
+          fr.set_tick(obs.tick());
+          v1::DepthFrame frame;
+          grpc::ClientContext fctx;
+          if (drive_stub_->GetDepthFrame(&fctx, fr, &frame).ok()) {
+            trace.samples.push_back(frame.depth_m(frame.depth_m_size() / 2));
+          }
+        }
+      }
+      if (obs.mission_over()) {
+        trace.over = true;
+        break;
+      }
+      v1::DriveCommand cmd;
+      cmd.set_tick(obs.tick());
+      const double t = obs.sim_time_s();
+      if (id == 1) {
+        // A climbing circle in velocity mode.
+        v1::VelocitySetpoint* v = cmd.mutable_velocity();
+        v->set_vx(4 * std::cos(0.2 * t));
+        v->set_vy(4 * std::sin(0.2 * t));
+        v->set_vz(t < 5 ? 1.0 : 0.0);
+        v->set_yaw_rate(0.2);
+        if (send_nan_at_50 && obs.tick() == 50) v->set_vx(std::nan(""));
+      } else {
+        // Waypoints in go-to mode.
+        v1::GoToSetpoint* g = cmd.mutable_go_to();
+        const int leg = static_cast<int>(t / 12) % 3;
+        const double wx[] = {20, -20, 0}, wy[] = {-15, -25, 20};
+        g->mutable_position()->set_x(wx[leg]);
+        g->mutable_position()->set_y(wy[leg]);
+        g->mutable_position()->set_z(8);
+        g->set_yaw(leg);
+      }
+      if (!stream->Write(cmd)) break;
+    }
+    stream->WritesDone();
+    stream->Finish();
+    return trace;
+  }
+
+  MissionHost host_;
+  std::unique_ptr<WorldDriveImpl> drive_;
+  std::unique_ptr<WorldAdminImpl> admin_;
+  std::unique_ptr<grpc::Server> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::WorldDrive::Stub> drive_stub_;
+  std::unique_ptr<v1::WorldAdmin::Stub> admin_stub_;
+};
+
+TEST_F(WorldServiceTest, TwoScriptedDronesTwiceGiveIdenticalTrajectories) {
+  std::vector<Trace> runs[2];
+  for (int run = 0; run < 2; ++run) {
+    // 1000 ticks of 0.05 s.
+    ASSERT_TRUE(Load(2, 50.0).ok());
+    ASSERT_TRUE(Start().ok());
+    Trace t1, t2;
+    std::thread a([&] { t1 = Fly(1); });
+    std::thread b([&] { t2 = Fly(2); });
+    a.join();
+    b.join();
+    EXPECT_TRUE(t1.over);
+    EXPECT_TRUE(t2.over);
+    EXPECT_EQ(t1.observations, 1001);  // ticks 0..1000, the last one final
+    EXPECT_EQ(t2.observations, 1001);
+    EXPECT_EQ(t1.frames, 101);  // 2 Hz over 50 s, plus tick 0
+    EXPECT_TRUE(t1.errors.empty());
+    v1::Stats stats;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(admin_stub_->GetStats(&ctx, v1::StatsRequest(), &stats).ok());
+    EXPECT_EQ(stats.tick(), 1000u);
+    EXPECT_TRUE(stats.mission_over());
+    EXPECT_EQ(stats.end_reason(), "time limit reached");
+    EXPECT_GT(stats.drones(0).distance_flown_m(), 150);
+    runs[run] = {t1, t2};
+  }
+  for (int d = 0; d < 2; ++d) {
+    ASSERT_EQ(runs[0][d].samples.size(), runs[1][d].samples.size());
+    EXPECT_TRUE(runs[0][d].samples == runs[1][d].samples) << "drone " << d + 1;
+  }
+}
+
+TEST_F(WorldServiceTest, BadCommandIsReportedAndTheWorldKeepsRunning) {
+  ASSERT_TRUE(Load(2, 5.0).ok());
+  ASSERT_TRUE(Start().ok());
+  Trace t1, t2;
+  std::thread a([&] { t1 = Fly(1, /*send_nan_at_50=*/true); });
+  std::thread b([&] { t2 = Fly(2); });
+  a.join();
+  b.join();
+  EXPECT_TRUE(t1.over);
+  EXPECT_EQ(t1.observations, 101);
+  ASSERT_EQ(t1.errors.size(), 1u);
+  EXPECT_EQ(t1.errors[0].code(),
+            static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+  EXPECT_EQ(t1.errors[0].message(), "velocity.vx must be finite, got nan");
+}
+
+TEST_F(WorldServiceTest, AdminValidatesAndReportsGroundTruth) {
+  // Malformed scenario: file, line, key and value.
+  v1::LoadScenarioRequest bad;
+  bad.set_yaml(
+      "area: {size_x_m: 240, size_y_m: 240}\nobjects:\n  - id: a\n"
+      "    box: {center_m: [50, 50], size_m: [10, 10], height_m: -3}\n");
+  bad.set_source_name("bad.yaml");
+  bad.set_drone_count(2);
+  v1::ScenarioSummary summary;
+  {
+    grpc::ClientContext ctx;
+    const grpc::Status s = admin_stub_->LoadScenario(&ctx, bad, &summary);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(s.error_message(),
+              "bad.yaml:4: objects[0].box.height_m must be > 0, got -3");
+  }
+  // Queries before any scenario: FAILED_PRECONDITION.
+  {
+    grpc::ClientContext ctx;
+    v1::Coverage cov;
+    EXPECT_EQ(admin_stub_->GetCoverage(&ctx, v1::CoverageRequest(), &cov)
+                  .error_code(),
+              grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  // Bad config values name the field.
+  {
+    v1::LoadScenarioRequest req;
+    req.set_yaml(kScenario);
+    req.set_drone_count(2);
+    req.mutable_config()->set_tick_s(std::nan(""));
+    grpc::ClientContext ctx;
+    const grpc::Status s = admin_stub_->LoadScenario(&ctx, req, &summary);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(s.error_message(), "config.tick_s must be finite, got nan");
+  }
+  {
+    v1::LoadScenarioRequest req;
+    req.set_yaml(kScenario);
+    req.set_drone_count(0);
+    grpc::ClientContext ctx;
+    EXPECT_EQ(admin_stub_->LoadScenario(&ctx, req, &summary).error_code(),
+              grpc::StatusCode::INVALID_ARGUMENT);
+  }
+  ASSERT_TRUE(Load(2, 10).ok());
+  v1::GroundTruth truth;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(
+        admin_stub_->GetGroundTruth(&ctx, v1::GroundTruthRequest(), &truth)
+            .ok());
+  }
+  ASSERT_EQ(truth.objects_size(), 2);
+  ASSERT_EQ(truth.obstacles_size(), 1);
+  EXPECT_EQ(truth.objects(0).id(), "block-1");
+  EXPECT_EQ(truth.objects(0).walls_size(), 4);
+  EXPECT_NEAR(truth.scenario().roof_area_m2(), 20 * 12 + 30 * 16, 1e-6);
+  v1::Coverage cov;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(
+        admin_stub_->GetCoverage(&ctx, v1::CoverageRequest(), &cov).ok());
+  }
+  EXPECT_EQ(cov.surfaces_size(), 10);  // 2 x (4 walls + roof)
+  EXPECT_EQ(cov.overall_fraction(), 0);
+  // Unknown drone: NOT_FOUND; a second join of one id: ALREADY_EXISTS.
+  {
+    v1::DepthFrameRequest fr;
+    fr.set_drone_id(9);
+    v1::DepthFrame frame;
+    grpc::ClientContext ctx;
+    const grpc::Status s = drive_stub_->GetDepthFrame(&ctx, fr, &frame);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+    EXPECT_EQ(s.error_message(), "drone_id must be in [1, 2], got 9");
+  }
+  {
+    grpc::ClientContext ctx;
+    auto stream = drive_stub_->Drive(&ctx);
+    v1::DriveCommand join;
+    join.set_drone_id(7);
+    stream->Write(join);
+    v1::Observation obs;
+    EXPECT_FALSE(stream->Read(&obs));
+    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  // Depth frame of tick 0 is served before the mission starts.
+  {
+    v1::DepthFrameRequest fr;
+    fr.set_drone_id(1);
+    v1::DepthFrame frame;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(drive_stub_->GetDepthFrame(&ctx, fr, &frame).ok());
+    EXPECT_EQ(frame.width(), 160u);
+    EXPECT_EQ(frame.height(), 90u);
+    EXPECT_EQ(frame.depth_m_size(), 160 * 90);
+    EXPECT_EQ(frame.pixel_class().size(), 160u * 90u);
+  }
+  // Start twice: FAILED_PRECONDITION.
+  ASSERT_TRUE(Start().ok());
+  EXPECT_EQ(Start().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  // Stop ends the mission for drones that join later as well.
+  {
+    grpc::ClientContext ctx;
+    v1::Stats stats;
+    ASSERT_TRUE(admin_stub_->Stop(&ctx, v1::StopRequest(), &stats).ok());
+    EXPECT_TRUE(stats.mission_over());
+    EXPECT_EQ(stats.end_reason(), "stopped");
+  }
+}
+
+TEST_F(WorldServiceTest, WatchStateStreamsSnapshots) {
+  ASSERT_TRUE(Load(2, 2.0).ok());
+  ASSERT_TRUE(Start().ok());
+  std::vector<uint64_t> ticks;
+  std::thread watcher([&] {
+    grpc::ClientContext ctx;
+    v1::WatchStateRequest req;
+    req.set_every_ticks(10);
+    auto reader = admin_stub_->WatchState(&ctx, req);
+    v1::StateSnapshot snap;
+    while (reader->Read(&snap)) {
+      EXPECT_EQ(snap.drones_size(), 2);
+      ticks.push_back(snap.tick());
+    }
+    reader->Finish();
+  });
+  Trace t1, t2;
+  std::thread a([&] { t1 = Fly(1); });
+  std::thread b([&] { t2 = Fly(2); });
+  a.join();
+  b.join();
+  watcher.join();
+  ASSERT_GE(ticks.size(), 2u);
+  EXPECT_EQ(ticks.back(), 40u);
+  for (size_t i = 1; i < ticks.size(); ++i) EXPECT_GT(ticks[i], ticks[i - 1]);
+}
+
+}  // namespace
+}  // namespace simcov::world::rpc

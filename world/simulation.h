@@ -1,0 +1,187 @@
+// The lockstep engine of one mission: drones, clock, depth frames, capture
+// groups, collisions and ground-truth coverage. Deterministic: the same
+// scenario, drone count, seed, config and commands give the same states,
+// bit for bit. Not thread-safe; the service serialises calls.
+#ifndef SIMCOV_WORLD_SIMULATION_H_
+#define SIMCOV_WORLD_SIMULATION_H_
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "world/capture.h"
+#include "world/collision_scene.h"
+#include "world/config.h"
+#include "world/coverage.h"
+#include "world/depth_camera.h"
+#include "world/motion.h"
+#include "world/ray_caster.h"
+#include "world/scenario.h"
+#include "world/scene_model.h"
+
+namespace simcov::world {
+
+enum class DroneStatus { kAlive = 1, kFailed = 2, kCollided = 3 };
+
+struct DroneState {
+  int id = 0;
+  geo::Vec3 position_m = geo::Vec3::Zero();
+  geo::Vec3 velocity_mps = geo::Vec3::Zero();
+  double yaw = 0;       // radians
+  double yaw_rate = 0;  // radians per second
+  DroneStatus status = DroneStatus::kAlive;
+  double distance_flown_m = 0;
+};
+
+struct DroneCommand {
+  int64_t tick = 0;  // must equal the current tick
+  Setpoint setpoint;
+  std::optional<CaptureRequest> capture;
+};
+
+struct DroneStats {
+  int id = 0;
+  double distance_flown_m = 0;
+  int collisions = 0;
+  int captures = 0;
+  DroneStatus status = DroneStatus::kAlive;
+  double failed_at_s = -1;
+};
+
+struct MissionStats {
+  int64_t tick = 0;
+  double sim_time_s = 0;
+  bool mission_over = false;
+  std::string end_reason;
+  int collisions = 0;                  // drone-geometry contact onsets
+  int drone_collisions = 0;            // drone-drone contact onsets
+  int separation_violations = 0;       // drone pairs entering < safe distance
+  int object_distance_violations = 0;  // drones entering < safe of geometry
+  int64_t separation_violation_ticks = 0;
+  int groups_valid = 0;
+  int groups_invalid = 0;
+  int64_t frames_rendered = 0;
+  int64_t rays_cast = 0;
+  std::vector<DroneStats> drones;
+};
+
+struct ObjectProgress {
+  double first_seen_s = -1;    // first depth-frame hit, seconds
+  double completed_at_s = -1;  // covered fraction reached the threshold
+};
+
+class Simulation {
+ public:
+  // Builds the world for `drone_count` drones (ids 1..m) spawned on a grid
+  // around the ground station. Fails when the config is invalid, an event
+  // names an unknown drone, or a shape is within reach of the spawn grid.
+  static absl::StatusOr<std::unique_ptr<Simulation>> Create(
+      const ScenarioSpec& scenario, int drone_count, uint64_t seed,
+      const WorldConfig& config);
+
+  int64_t tick() const { return tick_; }
+  double sim_time_s() const { return tick_ * config_.tick_s; }
+  int drone_count() const { return static_cast<int>(drones_.size()); }
+  const WorldConfig& config() const { return config_; }
+  const ScenarioSpec& scenario() const { return scenario_; }
+  const SceneModel& scene() const { return *scene_; }
+  const CoverageMap& coverage() const { return coverage_; }
+  double ExploredFraction() const { return explored_.Fraction(); }
+  const std::vector<ObjectProgress>& object_progress() const {
+    return progress_;
+  }
+
+  // REQUIRES: 1 <= id <= drone_count().
+  const DroneState& drone(int id) const { return drones_[id - 1].state; }
+  bool alive(int id) const {
+    return drones_[id - 1].state.status != DroneStatus::kFailed;
+  }
+  // True when drone `id`'s camera rendered a frame at the current tick.
+  bool frame_ready(int id) const { return drones_[id - 1].frame_ready; }
+  // Frame of drone `id` rendered at `tick` (< 0: the latest), or null.
+  std::shared_ptr<const DepthFrame> Frame(int id, int64_t tick) const;
+  // Results of the groups drone `id` took part in during the last Step.
+  const std::vector<GroupResult>& last_results(int id) const {
+    return drones_[id - 1].last_results;
+  }
+  // Validation outcome of drone `id`'s last command.
+  const absl::Status& last_command_status(int id) const {
+    return drones_[id - 1].command_status;
+  }
+  // Every group evaluated so far, in order.
+  const std::vector<GroupResult>& capture_log() const { return log_; }
+
+  // Checks a command of drone `id` for the current tick. Errors name the
+  // field: INVALID_ARGUMENT (NaN, limits, wrong tick, bad partition) or
+  // FAILED_PRECONDITION (a group id already completed).
+  absl::Status ValidateCommand(int id, const DroneCommand& command) const;
+
+  // Runs the current tick with `commands` (by drone id; missing or invalid
+  // ones are executed as hold) and advances the clock by one tick. No-op
+  // once the mission is over.
+  void Step(const std::map<int, DroneCommand>& commands);
+
+  // Removes drone `id` from the mission (failure event or lost agent).
+  void FailDrone(int id, const std::string& reason);
+  // Ends the mission now.
+  void Stop(const std::string& reason);
+
+  bool mission_over() const { return over_; }
+  const std::string& end_reason() const { return end_reason_; }
+  MissionStats Stats() const;
+
+ private:
+  struct Drone {
+    DroneState state;
+    MotionState motion;
+    bool colliding = false;   // in contact during the last step
+    bool in_contact = false;  // within a contact episode
+    bool too_close = false;
+    int collisions = 0;
+    int captures = 0;
+    double failed_at_s = -1;
+    bool frame_ready = false;
+    std::deque<std::shared_ptr<const DepthFrame>> frames;
+    std::vector<GroupResult> last_results;
+    absl::Status command_status;
+  };
+
+  Simulation(const ScenarioSpec& scenario, uint64_t seed,
+             const WorldConfig& config);
+  void ApplyEvents();
+  void RenderFrames();
+  void CheckEnd();
+
+  ScenarioSpec scenario_;
+  uint64_t seed_;
+  WorldConfig config_;
+  std::unique_ptr<SceneModel> scene_;
+  std::unique_ptr<RayCaster> caster_;
+  std::unique_ptr<CollisionScene> collision_;
+  std::unique_ptr<DepthCamera> camera_;
+  CoverageMap coverage_;
+  ExploredGrid explored_;
+  std::unique_ptr<CaptureValidator> validator_;
+  std::vector<Drone> drones_;
+  std::vector<ObjectProgress> progress_;
+  std::vector<uint8_t> pair_contact_;  // m x m, drone-drone contact
+  std::vector<uint8_t> pair_close_;    // m x m, closer than safe distance
+  std::set<std::string> completed_groups_;
+  std::vector<GroupResult> log_;
+  size_t next_event_ = 0;
+  int64_t tick_ = 0;
+  bool over_ = false;
+  std::string end_reason_;
+  MissionStats counters_;
+};
+
+}  // namespace simcov::world
+
+#endif  // SIMCOV_WORLD_SIMULATION_H_

@@ -1,0 +1,232 @@
+#include "world/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace simcov::world {
+namespace {
+
+ScenarioSpec WallScenario() {
+  ScenarioSpec s;
+  s.source = "test";
+  ObjectSpec box;
+  box.id = "box";
+  box.footprint = geo::BoxFootprint({30, 0}, {10, 40}, 0);
+  box.height_m = 20;
+  s.objects.push_back(box);
+  return s;
+}
+
+std::unique_ptr<Simulation> Make(const ScenarioSpec& s, int m,
+                                 WorldConfig config = {}) {
+  absl::StatusOr<std::unique_ptr<Simulation>> sim =
+      Simulation::Create(s, m, 7, config);
+  EXPECT_TRUE(sim.ok()) << sim.status();
+  return sim.ok() ? *std::move(sim) : nullptr;
+}
+
+DroneCommand GoTo(const Simulation& sim, const geo::Vec3& p, double yaw = 0) {
+  return DroneCommand{sim.tick(), Setpoint::GoTo(p, yaw), std::nullopt};
+}
+
+// Flies both drones to the stereo pair in front of the wall (see
+// capture_test.cc): 10 m from x = 25, 4 m apart, at z = 10.
+void FlyToPair(Simulation& sim) {
+  for (int i = 0; i < 300; ++i) {
+    sim.Step({{1, GoTo(sim, {15, -2, 10})}, {2, GoTo(sim, {15, 2, 10})}});
+  }
+}
+
+CaptureRequest Request() {
+  CaptureRequest r;
+  r.group_id = "box/wall-3/p0";
+  r.partition = {geo::Vec3(25, 3.5, 7), geo::Vec3(25, -3.5, 7),
+                 geo::Vec3(25, -3.5, 13), geo::Vec3(25, 3.5, 13)};
+  r.delta_px_per_m = 160;
+  r.k = 2;
+  return r;
+}
+
+TEST(SimulationTest, SpawnGridKeepsTheSafeDistance) {
+  auto sim = Make(WallScenario(), 8);
+  for (int i = 1; i <= 8; ++i) {
+    for (int j = i + 1; j <= 8; ++j) {
+      EXPECT_GE((sim->drone(i).position_m - sim->drone(j).position_m).norm(),
+                3);
+    }
+    EXPECT_NEAR(sim->drone(i).position_m.z(), 2, 1e-12);
+  }
+}
+
+TEST(SimulationTest, CapturesOfOneGroupMustShareATick) {
+  auto sim = Make(WallScenario(), 2);
+  FlyToPair(*sim);
+  ASSERT_LT((sim->drone(1).position_m - geo::Vec3(15, -2, 10)).norm(), 1e-3);
+  // Wrong tick: drone 1 now, drone 2 one tick later. Both fail.
+  DroneCommand c1 = GoTo(*sim, {15, -2, 10});
+  c1.capture = Request();
+  sim->Step({{1, c1}, {2, GoTo(*sim, {15, 2, 10})}});
+  ASSERT_EQ(sim->last_results(1).size(), 1u);
+  EXPECT_EQ(sim->last_results(1)[0].outcome, CaptureOutcome::kIncompleteGroup);
+  DroneCommand c2 = GoTo(*sim, {15, 2, 10});
+  c2.capture = Request();
+  sim->Step({{1, GoTo(*sim, {15, -2, 10})}, {2, c2}});
+  EXPECT_EQ(sim->last_results(2)[0].outcome, CaptureOutcome::kIncompleteGroup);
+  EXPECT_TRUE(sim->last_results(1).empty());
+  EXPECT_EQ(sim->coverage().OverallFraction(), 0);
+  // Same tick: valid, cells marked.
+  c1 = GoTo(*sim, {15, -2, 10});
+  c1.capture = Request();
+  c2 = GoTo(*sim, {15, 2, 10});
+  c2.capture = Request();
+  sim->Step({{1, c1}, {2, c2}});
+  ASSERT_EQ(sim->last_results(1).size(), 1u);
+  EXPECT_EQ(sim->last_results(1)[0].outcome, CaptureOutcome::kValid)
+      << sim->last_results(1)[0].reason;
+  EXPECT_GT(sim->coverage().ObjectFraction(0), 0);
+  EXPECT_EQ(sim->Stats().groups_valid, 1);
+  EXPECT_EQ(sim->Stats().groups_invalid, 2);
+  // A completed group id cannot be used again.
+  c1 = GoTo(*sim, {15, -2, 10});
+  c1.capture = Request();
+  EXPECT_EQ(sim->ValidateCommand(1, c1).code(),
+            absl::StatusCode::kFailedPrecondition);
+}
+
+TEST(SimulationTest, InvalidCommandIsHeldAndReported) {
+  auto sim = Make(WallScenario(), 1);
+  DroneCommand bad{sim->tick(), Setpoint::Velocity({std::nan(""), 0, 0}, 0),
+                   std::nullopt};
+  const geo::Vec3 before = sim->drone(1).position_m;
+  sim->Step({{1, bad}});
+  EXPECT_EQ(sim->last_command_status(1).code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(sim->drone(1).position_m, before);
+  DroneCommand late = GoTo(*sim, {0, 0, 5});
+  late.tick = sim->tick() - 1;
+  sim->Step({{1, late}});
+  EXPECT_EQ(
+      sim->last_command_status(1).message(),
+      absl::StrCat("tick must be ", sim->tick() - 1, ", got ", late.tick));
+}
+
+TEST(SimulationTest, CollisionsAndSeparationAreCounted) {
+  auto sim = Make(WallScenario(), 2);
+  // Drone 1 flies into the wall at x = 25 and stops at it.
+  for (int i = 0; i < 300; ++i) {
+    sim->Step({{1, DroneCommand{sim->tick(), Setpoint::Velocity({5, 0, 0.5}, 0),
+                                std::nullopt}},
+               {2, GoTo(*sim, {2, -30, 2})}});
+  }
+  MissionStats st = sim->Stats();
+  const int separation_before = st.separation_violations;
+  EXPECT_EQ(st.collisions, 1);
+  EXPECT_EQ(st.object_distance_violations, 1);
+  EXPECT_LT(sim->drone(1).position_m.x(), 25 - 0.5 + 1e-9);
+  EXPECT_GT(sim->drone(1).position_m.x(), 25 - 0.5 - 0.3);
+  EXPECT_EQ(sim->drone(1).status, DroneStatus::kCollided);
+  // Drone 2 comes to 2 m from drone 1: one more separation violation.
+  const geo::Vec3 p1 = sim->drone(1).position_m;
+  for (int i = 0; i < 600; ++i) {
+    sim->Step({{1, DroneCommand{sim->tick(), Setpoint::Hold(), std::nullopt}},
+               {2, GoTo(*sim, p1 + geo::Vec3(-2, 0, 0))}});
+  }
+  st = sim->Stats();
+  EXPECT_EQ(st.separation_violations, separation_before + 1);
+  EXPECT_GT(st.separation_violation_ticks, 10);
+  EXPECT_EQ(st.drone_collisions, 0);
+}
+
+TEST(SimulationTest, FramesAtCameraRateAndExplorationGrows) {
+  auto sim = Make(WallScenario(), 1);
+  EXPECT_TRUE(sim->frame_ready(1));  // tick 0
+  int frames = 0;
+  for (int i = 0; i < 40; ++i) {
+    sim->Step({{1, DroneCommand{sim->tick(), Setpoint::Velocity({0, 0, 1}, 0.5),
+                                std::nullopt}}});
+    frames += sim->frame_ready(1);
+  }
+  EXPECT_EQ(frames, 4);  // 2 s at 2 Hz
+  EXPECT_EQ(sim->Stats().frames_rendered, 5);
+  EXPECT_NE(sim->Frame(1, 20), nullptr);
+  EXPECT_EQ(sim->Frame(1, 21), nullptr);
+  EXPECT_EQ(sim->Frame(1, -1)->tick, 40);
+  EXPECT_GT(sim->ExploredFraction(), 0.001);
+  EXPECT_NEAR(sim->object_progress()[0].first_seen_s, 0, 1e-12);
+}
+
+TEST(SimulationTest, FailureEventsAndAppearingObjects) {
+  ScenarioSpec s = WallScenario();
+  s.objects[0].appears_at_s = 1.0;
+  s.events.push_back({0.5, 2, 0});
+  auto sim = Make(s, 2);
+  EXPECT_FALSE(sim->scene().shapes()[0].present);
+  for (int i = 0; i < 30; ++i) {
+    std::map<int, DroneCommand> c;
+    for (int id = 1; id <= 2; ++id) {
+      if (sim->alive(id)) c[id] = GoTo(*sim, sim->drone(id).position_m);
+    }
+    sim->Step(c);
+    if (sim->tick() == 10) {
+      EXPECT_FALSE(sim->alive(2));
+    }
+    if (sim->tick() == 9) {
+      EXPECT_TRUE(sim->alive(2));
+    }
+  }
+  EXPECT_TRUE(sim->scene().shapes()[0].present);
+  EXPECT_EQ(sim->drone(2).status, DroneStatus::kFailed);
+  EXPECT_NEAR(sim->Stats().drones[1].failed_at_s, 0.5, 1e-9);
+  EXPECT_FALSE(sim->mission_over());
+  // Events naming a drone beyond m are refused at load.
+  s.events[0].drone_fails = 3;
+  EXPECT_FALSE(Simulation::Create(s, 2, 1, WorldConfig{}).ok());
+}
+
+TEST(SimulationTest, SameSeedSameMission) {
+  absl::StatusOr<ScenarioSpec> b =
+      LoadScenarioFile(std::string(SIMCOV_SOURCE_DIR) + "/scenarios/b.yaml");
+  ASSERT_TRUE(b.ok()) << b.status();
+  WorldConfig config;
+  config.depth_noise_stddev_m = 0.05;
+  auto run = [&] {
+    auto sim = Make(*b, 4, config);
+    std::vector<double> trace;
+    for (int t = 0; t < 400; ++t) {
+      std::map<int, DroneCommand> c;
+      for (int id = 1; id <= 4; ++id) {
+        const double a = 0.01 * t + id;
+        c[id] = DroneCommand{
+            sim->tick(),
+            Setpoint::Velocity({4 * std::cos(a), 4 * std::sin(a), 0.2}, 0.3),
+            std::nullopt};
+      }
+      sim->Step(c);
+      for (int id = 1; id <= 4; ++id) {
+        trace.push_back(sim->drone(id).position_m.x());
+        trace.push_back(sim->drone(id).yaw);
+      }
+      if (sim->frame_ready(1))
+        trace.push_back(sim->Frame(1, -1)->depth_m[4000]);
+    }
+    trace.push_back(sim->ExploredFraction());
+    return trace;
+  };
+  EXPECT_EQ(run(), run());
+}
+
+TEST(SimulationTest, MissionEndsWhenObjectsAreCoveredOrTimeIsUp) {
+  WorldConfig config;
+  config.max_sim_time_s = 1;
+  auto sim = Make(WallScenario(), 1, config);
+  for (int i = 0; i < 30 && !sim->mission_over(); ++i) {
+    sim->Step({{1, GoTo(*sim, {0, 0, 2})}});
+  }
+  EXPECT_TRUE(sim->mission_over());
+  EXPECT_EQ(sim->end_reason(), "time limit reached");
+  EXPECT_EQ(sim->tick(), 20);
+}
+
+}  // namespace
+}  // namespace simcov::world
