@@ -1,0 +1,26 @@
+# Decision engine of the drone agent: role machine, Algorithm 1, bidding,
+# exploration, observation and covering behaviours. No transport.
+add_library(simcov_agent_core
+  agent.cc
+  allocation.cc
+  config.cc
+  explorer.cc
+  navigation.cc
+)
+add_library(simcov::agent_core ALIAS simcov_agent_core)
+target_link_libraries(simcov_agent_core
+  PUBLIC simcov::geometry Eigen3::Eigen absl::status absl::statusor
+  PRIVATE absl::strings)
+
+simcov_add_test(agent_core_explorer_test SOURCES explorer_test.cc
+                LIBS simcov::agent_core)
+simcov_add_test(agent_core_navigation_test SOURCES navigation_test.cc
+                LIBS simcov::agent_core)
+simcov_add_test(agent_core_allocation_test SOURCES allocation_test.cc
+                LIBS simcov::agent_core)
+simcov_add_test(agent_core_protocol_test
+                SOURCES protocol_test.cc fake_world_test_util.cc
+                LIBS simcov::agent_core)
+simcov_add_test(agent_core_mission_test
+                SOURCES mission_test.cc fake_world_test_util.cc
+                LIBS simcov::agent_core)

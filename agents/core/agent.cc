@@ -1,0 +1,1695 @@
+#include "agents/core/agent.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace simcov::agent {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double Wrap(double a) { return std::remainder(a, 2 * kPi); }
+
+double Clamp(double v, double lo, double hi) {
+  return std::max(lo, std::min(hi, v));
+}
+
+geo::Vec2 Xy(const geo::Vec3& v) { return v.head<2>(); }
+
+DroneId AnnouncerOf(ObjectId id) {
+  return static_cast<DroneId>(id / kObjectIdStride);
+}
+
+DroneId AuctioneerOf(AuctionId id) {
+  return static_cast<DroneId>(id / kAuctionIdStride);
+}
+
+// Centre and radius of the points' ground projections.
+void Extent(const std::vector<geo::Vec2>& points, geo::Vec2& center,
+            double& radius) {
+  if (points.empty()) return;
+  center = geo::Vec2::Zero();
+  for (const auto& p : points) center += p;
+  center /= static_cast<double>(points.size());
+  radius = 0;
+  for (const auto& p : points) radius = std::max(radius, (p - center).norm());
+}
+
+}  // namespace
+
+GroupId MakeGroupId(TeamId team, int item_index, int attempt) {
+  return (team * 4096 + item_index) * 64 + (attempt % 64);
+}
+
+absl::StatusOr<std::unique_ptr<Agent>> Agent::Create(const Config& config) {
+  if (absl::Status s = config.Validate(); !s.ok()) return s;
+  return std::make_unique<Agent>(config);
+}
+
+Agent::Agent(const Config& config)
+    : config_(config),
+      explorer_(ExplorerOptions{.area_min_m = config.area_min_m,
+                                .area_max_m = config.area_max_m,
+                                .border_margin_m = config.border_margin_m,
+                                .min_leg_m = config.min_leg_m},
+                config.seed * 0x9E3779B97F4A7C15ULL +
+                    static_cast<uint64_t>(config.id)) {}
+
+// ---------------------------------------------------------------------------
+// Step
+
+TickOutput Agent::Step(const TickInput& in) {
+  TickOutput out;
+  out_ = &out;
+  if (tick_ >= 0 && in.tick > tick_) {
+    role_seconds_[static_cast<int>(role_)] +=
+        static_cast<double>(in.tick - tick_) * config_.tick_s;
+  }
+  tick_ = in.tick;
+  self_ = in.self;
+  if (!self_.alive) {
+    Hover();
+    out_ = nullptr;
+    return out;
+  }
+
+  HandleServiceResults(in);
+  if (in.perception) HandlePerception(*in.perception);
+
+  std::deque<Envelope> local;
+  local.swap(self_queue_);
+  for (const Envelope& e : local) HandleEnvelope(e);
+  for (const Envelope& e : in.inbox) {
+    if (e.from != config_.id) HandleEnvelope(e);
+  }
+  if (best_offer_) {
+    if (CanBid()) {
+      Bid bid;
+      bid.auction_id = best_offer_->auction_id;
+      bid.load_s = OwnLoadS(0);
+      bid.eta_s = best_offer_cost_ - bid.load_s;
+      bid.cost_s = best_offer_cost_;
+      bid.position_m = self_.position_m;
+      Send(best_offer_from_, bid);
+      bid_ = OutstandingBid{best_offer_->auction_id, best_offer_from_, tick_};
+      bid_history_.insert(best_offer_->auction_id);
+    }
+    best_offer_.reset();
+  }
+
+  RunBidderTimers();
+  RunMemberTimers();
+  RunLedgers();
+  RunAuctioneer();
+  Behave();
+  MaybeHeartbeat();
+
+  if (tick_ - last_perceive_tick_ >= config_.perceive_period_ticks) {
+    out.perceive = true;
+    last_perceive_tick_ = tick_;
+  }
+  out_ = nullptr;
+  return out;
+}
+
+std::optional<Agent::Holding> Agent::holding() const {
+  if (!team_ || !team_->confirmed || tick_ >= team_->lease_expiry_tick) {
+    return std::nullopt;
+  }
+  Holding h;
+  h.team_id = team_->team.team_id;
+  h.object_id = team_->object_id;
+  for (size_t i = team_->progress; i < team_->team.partitions.size(); ++i) {
+    h.partition_ids.push_back(team_->team.partitions[i].id);
+  }
+  return h;
+}
+
+// ---------------------------------------------------------------------------
+// Role machine
+
+void Agent::SetRole(Role role) {
+  if (role == role_) return;
+  if (out_) out_->role_changes.push_back({tick_, role_, role});
+  role_ = role;
+}
+
+// PAPER-NOTES item 4: explorers bid, and so does an auctioneer whose own
+// role request found too few free drones (it explores between rounds,
+// Alg. 1 lines 8 and 27). Observers, coverers, a drone running an auction
+// and a drone already bidding do not.
+bool Agent::CanBid() const {
+  return config_.variant != Variant::kFP && role_ == Role::kExplore &&
+         !observation_ && !team_ && !bid_ && !auction_;
+}
+
+bool Agent::CanStartObserving() const {
+  if (role_ != Role::kExplore || observation_ || team_ || bid_ || auction_) {
+    return false;
+  }
+  if (config_.variant == Variant::kFP) {
+    return !FpTeam().empty() && FpLeader() == config_.id;
+  }
+  return true;
+}
+
+bool Agent::AuctionProcessMayRun() const {
+  return config_.variant != Variant::kFP && !observation_ && !team_ && !bid_ &&
+         (role_ == Role::kExplore || role_ == Role::kAuction);
+}
+
+std::vector<DroneId> Agent::FpTeam() const {
+  const int team = (config_.id - 1) / config_.k;
+  if ((team + 1) * config_.k > config_.num_drones) return {};
+  std::vector<DroneId> members;
+  for (int i = 0; i < config_.k; ++i)
+    members.push_back(team * config_.k + 1 + i);
+  return members;
+}
+
+int Agent::FpLeader() const {
+  const std::vector<DroneId> team = FpTeam();
+  return team.empty() ? 0 : team.front();
+}
+
+// ---------------------------------------------------------------------------
+// Messages
+
+void Agent::Send(DroneId to, Payload payload) {
+  Envelope e{config_.id, to, tick_, std::move(payload)};
+  if (to == config_.id) {
+    self_queue_.push_back(std::move(e));
+  } else {
+    out_->outbox.push_back(std::move(e));
+  }
+}
+
+void Agent::Broadcast(Payload payload, bool loopback) {
+  Envelope e{config_.id, 0, tick_, std::move(payload)};
+  if (loopback) self_queue_.push_back(e);
+  out_->outbox.push_back(std::move(e));
+}
+
+void Agent::HandleEnvelope(const Envelope& e) {
+  // Any message is a sign of life of its sender.
+  if (e.from != config_.id) {
+    Peer& peer = peers_[e.from];
+    peer.heard_tick = tick_;
+    if (team_ && team_->heard_tick.contains(e.from)) {
+      team_->heard_tick[e.from] = tick_;
+    }
+    for (auto& [id, ledger] : ledgers_) {
+      if (ledger.heard_tick.contains(e.from)) ledger.heard_tick[e.from] = tick_;
+    }
+  }
+  std::visit(
+      [&](const auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, RoleRequest>) OnRoleRequest(e.from, m);
+        if constexpr (std::is_same_v<T, RoleReply>) OnRoleReply(e.from, m);
+        if constexpr (std::is_same_v<T, ConstellationOffer>) OnOffer(e.from, m);
+        if constexpr (std::is_same_v<T, Bid>) OnBid(e.from, m);
+        if constexpr (std::is_same_v<T, Decision>) OnDecision(e.from, m);
+        if constexpr (std::is_same_v<T, Ack>) OnAck(e.from, m);
+        if constexpr (std::is_same_v<T, Confirm>) OnConfirm(e.from, m);
+        if constexpr (std::is_same_v<T, Cancel>) OnCancel(e.from, m);
+        if constexpr (std::is_same_v<T, Release>) OnRelease(e.from, m);
+        if constexpr (std::is_same_v<T, ObjectAnnouncement>) {
+          OnAnnouncement(e.from, m);
+        }
+        if constexpr (std::is_same_v<T, Heartbeat>) {
+          Peer& peer = peers_[e.from];
+          peer.state_tick = e.sent_tick;
+          OnHeartbeat(e.from, m);
+        }
+        if constexpr (std::is_same_v<T, Ready>) OnReady(e.from, m);
+        if constexpr (std::is_same_v<T, CaptureAt>) OnCaptureAt(e.from, m);
+      },
+      e.payload);
+}
+
+void Agent::OnRoleRequest(DroneId from, const RoleRequest&) {
+  if (from == config_.id || !CanBid()) return;
+  RoleReply reply;
+  reply.role = role_;
+  reply.position_m = self_.position_m;
+  reply.load_s = OwnLoadS(0);
+  Send(from, reply);
+}
+
+void Agent::OnRoleReply(DroneId from, const RoleReply&) {
+  if (phase_ == AuctionPhase::kAwaitReplies) free_drones_.insert(from);
+}
+
+void Agent::OnOffer(DroneId from, const ConstellationOffer& m) {
+  // Two auctioneers at once, each lacking bidders (each counted the other
+  // as free): the younger auction yields and its auctioneer bids in the
+  // older one (PAPER-NOTES item 4), so they cannot block each other.
+  if (auction_ && phase_ == AuctionPhase::kCollectBids &&
+      !auction_->fixed_team && from != config_.id &&
+      static_cast<int>(auction_->bids.size()) < config_.k &&
+      std::pair(m.start_tick, from) <
+          std::pair(auction_->start_tick, config_.id)) {
+    CloseAuction(/*success=*/false);
+  }
+  if (from == config_.id || !CanBid() || bid_history_.contains(m.auction_id)) {
+    return;
+  }
+  if (m.items.empty()) return;
+  const double cost = EtaS(self_.position_m, m.items) + OwnLoadS(0);
+  // Of several auctions offered at once, bid in the one with the best bid.
+  if (!best_offer_ || cost < best_offer_cost_) {
+    best_offer_ = m;
+    best_offer_from_ = from;
+    best_offer_cost_ = cost;
+  }
+}
+
+void Agent::OnBid(DroneId from, const Bid& m) {
+  if (auction_ && auction_->id == m.auction_id &&
+      phase_ == AuctionPhase::kCollectBids) {
+    auction_->bids[from] = BidInfo{from, m.cost_s, m.position_m};
+    return;
+  }
+  // A bid after T_a, or for an auction already decided: release the bidder
+  // at once instead of letting it wait T_c.
+  if (AuctioneerOf(m.auction_id) == config_.id) {
+    bool placed = false;
+    if (auction_ && auction_->id == m.auction_id) {
+      for (const auto& t : auction_->teams) {
+        for (DroneId d : t.assignment.members) placed = placed || d == from;
+      }
+    }
+    if (!placed) Send(from, Cancel{m.auction_id, 0});
+  }
+}
+
+void Agent::OnDecision(DroneId from, const Decision& m) {
+  if (!m.object_footprint.empty()) {
+    obstacles_.SetFootprint(m.object_id, m.object_footprint);
+  }
+  if (team_ && team_->auction_id == m.auction_id) {
+    // A repeated decision: acknowledge again (the first ack may be lost).
+    for (const auto& t : m.teams) {
+      if (t.team_id == team_->team.team_id && !team_->confirmed) {
+        Send(from, Ack{m.auction_id, t.team_id});
+      }
+    }
+    return;
+  }
+  const bool my_auction = bid_ && bid_->auction_id == m.auction_id;
+  const bool own = from == config_.id;  // self-bid of the auctioneer
+  const bool fixed = config_.variant == Variant::kFP && from == FpLeader() &&
+                     !team_ && !observation_;
+  if (!my_auction && !own && !fixed) return;
+  for (const auto& t : m.teams) {
+    if (std::find(t.members.begin(), t.members.end(), config_.id) ==
+        t.members.end()) {
+      continue;
+    }
+    JoinTeam(t, m.auction_id, from, m.object_id);
+    Send(from, Ack{m.auction_id, t.team_id});
+    return;
+  }
+  // Not selected.
+  if (my_auction) bid_.reset();
+}
+
+void Agent::OnAck(DroneId from, const Ack& m) {
+  if (auto it = ledgers_.find(m.team_id); it != ledgers_.end()) {
+    // Confirmed already; the Confirm may have been lost.
+    Send(from, Confirm{m.auction_id, m.team_id, it->second.lease_expiry_tick});
+    return;
+  }
+  if (!auction_ || auction_->id != m.auction_id ||
+      phase_ != AuctionPhase::kAwaitAcks) {
+    if (AuctioneerOf(m.auction_id) == config_.id) {
+      Send(from, Cancel{m.auction_id, m.team_id});
+    }
+    return;
+  }
+  for (PendingTeam& t : auction_->teams) {
+    if (t.assignment.team_id != m.team_id || t.confirmed) continue;
+    if (t.failed) {
+      Send(from, Cancel{m.auction_id, m.team_id});
+      return;
+    }
+    t.acked.insert(from);
+    if (t.acked.size() < t.assignment.members.size()) return;
+    // Every member acknowledged: the team holds its constellations.
+    t.confirmed = true;
+    TeamLedger ledger;
+    ledger.object_id = auction_->object_id;
+    ledger.members = t.assignment.members;
+    ledger.item_indices = t.item_indices;
+    ledger.created_tick = tick_;
+    ledger.lease_expiry_tick = tick_ + config_.Ticks(config_.lease_s);
+    for (DroneId d : ledger.members) ledger.heard_tick[d] = tick_;
+    auto& book = book_[auction_->object_id];
+    for (int i : t.item_indices) book.state[i] = ItemState::kAssigned;
+    for (DroneId d : ledger.members) {
+      Send(d, Confirm{m.auction_id, m.team_id, ledger.lease_expiry_tick});
+    }
+    ledgers_[m.team_id] = std::move(ledger);
+    return;
+  }
+}
+
+void Agent::OnConfirm(DroneId from, const Confirm& m) {
+  if (team_ && team_->team.team_id == m.team_id && from == team_->auctioneer) {
+    team_->lease_expiry_tick =
+        std::max(team_->lease_expiry_tick, m.lease_expiry_tick);
+    if (!team_->confirmed) {
+      team_->confirmed = true;
+      bid_.reset();
+      SetRole(Role::kCover);
+    }
+    return;
+  }
+  // We withdrew already: repeat the withdrawal.
+  Send(from, Cancel{m.auction_id, m.team_id});
+}
+
+void Agent::OnCancel(DroneId from, const Cancel& m) {
+  // As auctioneer: a bidder or member withdraws.
+  if (auction_ && auction_->id == m.auction_id) {
+    auction_->bids.erase(from);
+    for (PendingTeam& t : auction_->teams) {
+      const bool member =
+          std::find(t.assignment.members.begin(), t.assignment.members.end(),
+                    from) != t.assignment.members.end();
+      if (member && !t.confirmed && !t.failed) FailTeam(t);
+    }
+  }
+  for (auto& [id, ledger] : ledgers_) {
+    const bool member = std::find(ledger.members.begin(), ledger.members.end(),
+                                  from) != ledger.members.end();
+    if (member && (m.team_id == id || m.team_id == 0) &&
+        AuctioneerOf(m.auction_id) == config_.id) {
+      ledger.renewing = false;
+    }
+  }
+  // As bidder or member.
+  if (team_ && from == team_->auctioneer && !team_->confirmed &&
+      m.auction_id == team_->auction_id &&
+      (m.team_id == 0 || m.team_id == team_->team.team_id)) {
+    team_.reset();  // the auctioneer withdrew our unconfirmed team
+    bid_.reset();
+    return;
+  }
+  if (bid_ && bid_->auction_id == m.auction_id && from == bid_->auctioneer &&
+      m.team_id == 0) {
+    bid_.reset();
+    return;
+  }
+  if (team_ && team_->team.team_id == m.team_id && from != config_.id &&
+      team_->heard_tick.contains(from)) {
+    // A teammate withdrew: the team cannot capture together any more.
+    if (team_->confirmed) {
+      LeaveTeam(/*announce=*/true);
+    } else {
+      team_.reset();
+      if (bid_) {
+        Broadcast(Cancel{bid_->auction_id, m.team_id}, /*loopback=*/false);
+      }
+      bid_.reset();
+    }
+  }
+}
+
+void Agent::OnRelease(DroneId from, const Release& m) {
+  if (auto it = ledgers_.find(m.team_id); it != ledgers_.end()) {
+    MarkProgress(it->second, m.progress);
+    it->second.renewing = false;
+  }
+  if (team_ && team_->team.team_id == m.team_id && from != config_.id &&
+      team_->heard_tick.contains(from)) {
+    LeaveTeam(/*announce=*/true);
+  }
+}
+
+void Agent::OnAnnouncement(DroneId from, const ObjectAnnouncement& m) {
+  if (from == config_.id) return;
+  if (m.withdrawn) {
+    known_.erase(m.object_id);
+    return;
+  }
+  KnownObject& k = known_[m.object_id];
+  k.id = m.object_id;
+  k.detected_tick = m.detected_tick;
+  k.center_m = m.center_m;
+  k.radius_m = m.radius_m;
+  if (m.model) {
+    k.has_model = true;
+    obstacles_.SetFootprint(m.object_id, m.model->footprint);
+  }
+  // One object is observed once: the earlier detection keeps it.
+  if (observation_ && observation_->object_id != m.object_id) {
+    const KnownObject& mine = known_[observation_->object_id];
+    const double gap = (mine.center_m - m.center_m).norm();
+    const bool same =
+        gap <= mine.radius_m + m.radius_m + config_.association_margin_m;
+    const bool earlier = std::pair(m.detected_tick, AnnouncerOf(m.object_id)) <
+                         std::pair(observation_->detected_tick, config_.id);
+    if (same && earlier) AbandonObservation();
+  }
+}
+
+void Agent::OnHeartbeat(DroneId from, const Heartbeat& m) {
+  Peer& peer = peers_[from];
+  peer.position_m = m.position_m;
+  peer.velocity_mps = m.velocity_mps;
+  peer.role = m.role;
+  peer.team_id = m.team_id;
+  if (team_) {
+    if (from == team_->auctioneer) {
+      for (const Lease& l : m.leases) {
+        if (l.team_id != team_->team.team_id) continue;
+        team_->lease_expiry_tick =
+            std::max(team_->lease_expiry_tick, l.expiry_tick);
+        if (!team_->confirmed) {  // the lease is the auctioneer's confirm
+          team_->confirmed = true;
+          bid_.reset();
+          SetRole(Role::kCover);
+        }
+      }
+    }
+    // A teammate that moved on to another team (or none) left ours.
+    if (team_ && team_->confirmed && team_->heard_tick.contains(from) &&
+        m.team_id != team_->team.team_id &&
+        tick_ - team_->joined_tick > config_.Ticks(config_.t_c_s)) {
+      LeaveTeam(/*announce=*/true);
+    }
+  }
+  for (auto& [id, ledger] : ledgers_) {
+    if (!ledger.heard_tick.contains(from) || m.team_id != id) continue;
+    MarkProgress(ledger, m.team_progress);
+    if (!m.in_team &&
+        ledger.progress < static_cast<int>(ledger.item_indices.size()) &&
+        tick_ - ledger.created_tick > config_.Ticks(config_.t_c_s)) {
+      ledger.renewing = false;
+    }
+  }
+}
+
+void Agent::OnReady(DroneId from, const Ready& m) {
+  if (team_ && team_->team.team_id == m.team_id && IsLeader() &&
+      m.item_index == team_->progress) {
+    team_->ready.insert(from);
+  }
+}
+
+void Agent::OnCaptureAt(DroneId from, const CaptureAt& m) {
+  if (!team_ || team_->team.team_id != m.team_id ||
+      from != team_->team.members.front() || m.item_index != team_->progress ||
+      m.capture_tick < tick_) {
+    return;
+  }
+  if (!team_->scheduled || team_->scheduled->attempt < m.attempt) {
+    team_->scheduled = m;
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Service results and perception
+
+void Agent::HandleServiceResults(const TickInput& in) {
+  for (const AbstractResult& r : in.abstract_results) {
+    if (!observation_ || observation_->phase != ObservePhase::kAbstract ||
+        observation_->request_id != r.request_id) {
+      continue;
+    }
+    if (!r.ok || r.model.footprint.size() < 3) {
+      observation_->retry_tick = tick_ + config_.Ticks(config_.service_retry_s);
+      observation_->request_id = 0;
+      continue;
+    }
+    observation_->model = r.model;
+    KnownObject& k = known_[observation_->object_id];
+    k.has_model = true;
+    Extent(r.model.footprint, k.center_m, k.radius_m);
+    obstacles_.SetFootprint(observation_->object_id, r.model.footprint);
+    AnnounceOwn(observation_->object_id, false);
+    observation_->phase = ObservePhase::kCompute;
+    observation_->request_id = 0;
+    observation_->retry_tick = tick_;
+  }
+  for (const ComputeResult& r : in.compute_results) {
+    if (observation_ && observation_->phase == ObservePhase::kCompute &&
+        observation_->request_id == r.request_id) {
+      if (!r.ok) {
+        observation_->retry_tick =
+            tick_ + config_.Ticks(config_.service_retry_s);
+        observation_->request_id = 0;
+        continue;
+      }
+      observation_->plan = r.plan;
+      continue;
+    }
+    if (auction_ && phase_ == AuctionPhase::kReplan &&
+        auction_->replan_request == r.request_id) {
+      auto& book = book_[auction_->object_id];
+      if (r.ok && !r.plan.partitions.empty()) {
+        book.plan = r.plan;
+        book.state.assign(r.plan.partitions.size(), ItemState::kOffered);
+        auction_->items.clear();
+        for (size_t i = 0; i < book.plan.partitions.size(); ++i) {
+          auction_->items.push_back(static_cast<int>(i));
+        }
+      }
+      auction_->replan_teams = -1;  // re-planned (or kept): allocate now
+      Allocate();
+    }
+  }
+  for (const CaptureResult& r : in.capture_results) {
+    if (!team_ || team_->awaiting_group != r.group_id) continue;
+    if (r.ok) {
+      CompleteItem();
+    } else {
+      team_->awaiting_group = 0;
+      team_->scheduled.reset();
+      team_->last_ready_tick = -1000000;
+      if (IsLeader()) {
+        team_->ready.clear();
+        team_->leader_capture_tick = -1;
+      }
+    }
+  }
+}
+
+std::optional<ObjectId> Agent::Associate(const geo::Vec2& p) const {
+  for (const auto& [id, k] : known_) {
+    if ((p - k.center_m).norm() <= k.radius_m + config_.association_margin_m) {
+      return id;
+    }
+  }
+  return std::nullopt;
+}
+
+void Agent::HandlePerception(const PerceptionResult& p) {
+  last_perception_ = p;
+  std::vector<const Detection*> objects;
+  for (const Detection& d : p.detections) {
+    if (d.distance_m > config_.detection_range_m ||
+        d.pixel_count < config_.min_detection_pixels) {
+      continue;
+    }
+    const bool follower = config_.variant == Variant::kFP &&
+                          !FpTeam().empty() && FpLeader() != config_.id;
+    if (role_ == Role::kCover || team_ || follower) {
+      // Remember what blocks paths to viewpoints (unknown obstacles and
+      // objects whose footprint is not known yet).
+      const geo::Vec2 f = Xy(d.face_position_m);
+      const auto assoc = Associate(f);
+      if (d.cls == DetectionClass::kObstacle || !assoc ||
+          !known_.at(*assoc).has_model) {
+        obstacles_.AddPoint(f, config_.point_obstacle_radius_m);
+      }
+    }
+    if (d.cls == DetectionClass::kObject) objects.push_back(&d);
+  }
+  std::sort(objects.begin(), objects.end(),
+            [](const Detection* a, const Detection* b) {
+              return a->distance_m < b->distance_m;
+            });
+
+  if (observation_) {
+    Observation& o = *observation_;
+    const KnownObject& k = known_[o.object_id];
+    const Detection* best = nullptr;
+    for (const Detection* d : objects) {
+      const geo::Vec2 f = Xy(d->face_position_m);
+      if ((f - o.face_m).norm() <=
+              config_.association_margin_m + 2 * config_.wall_distance_m ||
+          (f - k.center_m).norm() <=
+              k.radius_m + config_.association_margin_m) {
+        best = d;
+        break;
+      }
+    }
+    if (best) {
+      o.face_m = Xy(best->face_position_m);
+      o.distance_m = best->distance_m;
+      o.bearing_world_rad = Wrap(p.camera_yaw_rad + best->bearing_rad);
+      o.seen_tick = tick_;
+      o.misses = 0;
+      if (o.phase == ObservePhase::kCircle ||
+          o.phase == ObservePhase::kAscend) {
+        o.samples.push_back({p.camera_position_m, best->face_position_m});
+      }
+    } else {
+      ++o.misses;
+    }
+    return;
+  }
+  if (!CanStartObserving()) return;
+  for (const Detection* d : objects) {
+    if (Associate(Xy(d->face_position_m))) continue;
+    StartObservation(*d, p);
+    return;
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Observation (Sec. 4.5)
+
+void Agent::StartObservation(const Detection& d, const PerceptionResult& p) {
+  Observation o;
+  o.object_id =
+      static_cast<ObjectId>(config_.id) * kObjectIdStride + next_object_seq_++;
+  o.detected_tick = tick_;
+  o.start_tick = tick_;
+  o.face_m = Xy(d.face_position_m);
+  o.distance_m = d.distance_m;
+  o.bearing_world_rad = Wrap(p.camera_yaw_rad + d.bearing_rad);
+  o.seen_tick = tick_;
+  KnownObject k;
+  k.id = o.object_id;
+  k.detected_tick = tick_;
+  k.center_m = o.face_m;
+  known_[o.object_id] = k;
+  observation_ = std::move(o);
+  SetRole(Role::kObserve);
+  AnnounceOwn(observation_->object_id, false);
+}
+
+void Agent::FinishObservation() {
+  ObjectBook book;
+  book.id = observation_->object_id;
+  book.model = observation_->model;
+  book.plan = *observation_->plan;
+  book.state.assign(book.plan.partitions.size(), ItemState::kFree);
+  const ObjectId id = book.id;
+  if (!book.plan.partitions.empty()) book_[id] = std::move(book);
+  observation_.reset();
+  SetRole(Role::kExplore);     // Alg. 1 line 8: explore between rounds
+  next_request_tick_ = tick_;  // t_r = T_r: request roles at once
+  if (config_.variant == Variant::kFP && book_.contains(id)) {
+    StartFixedTeam(id);
+  }
+}
+
+void Agent::AbandonObservation() {
+  const ObjectId id = observation_->object_id;
+  AnnounceOwn(id, /*withdrawn=*/true);
+  known_.erase(id);
+  observation_.reset();
+  SetRole(Role::kExplore);
+}
+
+void Agent::AnnounceOwn(ObjectId id, bool withdrawn) {
+  ObjectAnnouncement a;
+  a.object_id = id;
+  a.withdrawn = withdrawn;
+  if (auto it = known_.find(id); it != known_.end()) {
+    a.detected_tick = it->second.detected_tick;
+    a.center_m = it->second.center_m;
+    a.radius_m = it->second.radius_m;
+  }
+  if (auto it = book_.find(id); it != book_.end()) {
+    a.model = it->second.model;
+  } else if (observation_ && observation_->object_id == id &&
+             observation_->model.footprint.size() >= 3) {
+    a.model = observation_->model;
+  }
+  Broadcast(a, /*loopback=*/false);
+}
+
+void Agent::ObserveStep() {
+  Observation& o = *observation_;
+  const geo::Vec2 pos = Xy(self_.position_m);
+  const double b = o.bearing_world_rad;
+  const geo::Vec2 u(std::cos(b), std::sin(b));
+  const double seen_ago_s =
+      static_cast<double>(tick_ - o.seen_tick) * config_.tick_s;
+  MotionSetpoint& sp = out_->setpoint;
+  sp.mode = MotionSetpoint::Mode::kVelocity;
+  sp.yaw_rad = b;
+  geo::Vec3 v = geo::Vec3::Zero();
+  const double z_err = config_.cruise_altitude_m - self_.position_m.z();
+  const double timeout_ticks = config_.Ticks(config_.observe_timeout_s);
+
+  switch (o.phase) {
+    case ObservePhase::kApproach: {
+      if (seen_ago_s > 3) {  // lost it before reaching it
+        AbandonObservation();
+        Hover();
+        return;
+      }
+      const double gap = o.distance_m - config_.wall_distance_m;
+      if (std::abs(gap) < 1.0 || gap < 0) {
+        o.phase = ObservePhase::kCircle;
+        o.loop_start_m = pos;
+        o.swept_rad = 0;
+        o.last_bearing_rad = b;
+      }
+      v.head<2>() = u * Clamp(0.8 * gap, -config_.follow_speed_mps,
+                              config_.cruise_speed_mps);
+      v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
+      break;
+    }
+    case ObservePhase::kCircle: {
+      // Wall following at a fixed distance, object on the left, camera on
+      // the wall: counter-clockwise around the object.
+      o.swept_rad += Wrap(b - o.last_bearing_rad);
+      o.last_bearing_rad = b;
+      if (seen_ago_s > 1.0) {
+        // The wall turned away (a corner): turn towards it to find it.
+        sp.yaw_rad = Wrap(self_.yaw_rad + 0.6 * config_.tick_s * 20);
+        v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
+        break;
+      }
+      const geo::Vec2 tangent(u.y(), -u.x());
+      const double gap = o.distance_m - config_.wall_distance_m;
+      v.head<2>() = tangent * config_.follow_speed_mps +
+                    u * Clamp(0.8 * gap, -config_.follow_speed_mps,
+                              config_.follow_speed_mps);
+      v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
+      const bool closed = std::abs(o.swept_rad) >= 2 * kPi - 0.35 &&
+                          (pos - o.loop_start_m).norm() <= config_.loop_close_m;
+      if (closed || tick_ - o.start_tick > timeout_ticks) {
+        o.phase = ObservePhase::kAscend;
+        o.misses = 0;
+      }
+      break;
+    }
+    case ObservePhase::kAscend: {
+      // Climb at the wall until the camera no longer sees the object.
+      const double gap = o.distance_m - config_.wall_distance_m;
+      v.head<2>() = u * Clamp(0.5 * gap, -1.0, 1.0);
+      v.z() = config_.climb_speed_mps;
+      if (o.misses >= 3 || self_.position_m.z() >= config_.max_altitude_m) {
+        o.ascent_altitude_m = self_.position_m.z();
+        o.phase = ObservePhase::kAbstract;
+        o.retry_tick = tick_;
+      }
+      break;
+    }
+    case ObservePhase::kAbstract:
+    case ObservePhase::kCompute: {
+      // Back down to cruise altitude beside the wall before leaving, so
+      // that exploring never starts above a roof.
+      const double gap = o.distance_m - config_.wall_distance_m;
+      if (tick_ - o.seen_tick < config_.Ticks(1)) {
+        v.head<2>() = u * Clamp(0.5 * gap, -1.0, 1.0);
+      }
+      v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
+      if (o.plan && std::abs(z_err) < 0.5) {
+        FinishObservation();
+        sp.velocity_mps = v;
+        return;
+      }
+      if (o.request_id == 0 && tick_ >= o.retry_tick) {
+        o.request_id = next_request_++;
+        if (o.phase == ObservePhase::kAbstract) {
+          out_->abstract_requests.push_back(
+              {o.request_id, o.object_id, o.samples});
+        } else {
+          out_->compute_requests.push_back(
+              {o.request_id, o.object_id, o.model, config_.k, 1});
+        }
+      }
+      break;
+    }
+  }
+  AddSeparation(v);
+  sp.velocity_mps = v;
+  // Keep the extent estimate current for peers' association.
+  if (!o.samples.empty() && o.phase != ObservePhase::kCompute) {
+    std::vector<geo::Vec2> pts;
+    pts.reserve(o.samples.size());
+    for (const auto& s : o.samples) pts.push_back(Xy(s.surface_point_m));
+    KnownObject& k = known_[o.object_id];
+    if (!k.has_model) Extent(pts, k.center_m, k.radius_m);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Auctioneer: Algorithm 1
+
+double Agent::OwnLoadS(ObjectId except) const {
+  int pending = 0;
+  for (const auto& [id, book] : book_) {
+    if (id == except) continue;
+    for (ItemState s : book.state) pending += s == ItemState::kFree;
+  }
+  return pending * config_.load_per_item_s;
+}
+
+double Agent::EtaS(const geo::Vec3& from,
+                   const std::vector<OfferedItem>& items) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& it : items) {
+    best = std::min(best, (it.first_viewpoint_m - from).norm());
+  }
+  return best / config_.cruise_speed_mps;
+}
+
+void Agent::RunAuctioneer() {
+  if (config_.variant == Variant::kFP) {
+    if (auction_) {
+      if (tick_ - auction_->last_decision_tick >=
+          config_.Ticks(config_.message_period_s)) {
+        SendDecision();
+      }
+      bool all = true;
+      for (const auto& t : auction_->teams) all = all && t.confirmed;
+      if (all) CloseAuction(true);
+      return;
+    }
+    if (!team_ && !observation_ && tick_ >= next_request_tick_) {
+      for (const auto& [id, book] : book_) {
+        if (std::count(book.state.begin(), book.state.end(),
+                       ItemState::kFree)) {
+          StartFixedTeam(id);
+          break;
+        }
+      }
+    }
+    return;
+  }
+  bool has_free = false;
+  for (const auto& [id, book] : book_) {
+    for (ItemState s : book.state) has_free = has_free || s == ItemState::kFree;
+  }
+  switch (phase_) {
+    case AuctionPhase::kIdle:
+      // Alg. 1 lines 7-10.
+      if (!has_free || !AuctionProcessMayRun() || tick_ < next_request_tick_) {
+        return;
+      }
+      SetRole(Role::kExplore);
+      Broadcast(RoleRequest{book_.begin()->first}, /*loopback=*/false);
+      free_drones_.clear();
+      request_tick_ = tick_;
+      phase_ = AuctionPhase::kAwaitReplies;
+      return;
+    case AuctionPhase::kAwaitReplies: {
+      if (tick_ < request_tick_ + config_.Ticks(config_.role_reply_window_s)) {
+        return;
+      }
+      // Alg. 1 lines 11-13; the auctioneer counts itself.
+      phase_ = AuctionPhase::kIdle;
+      next_request_tick_ = request_tick_ + config_.Ticks(config_.t_r_s);
+      if (!AuctionProcessMayRun() || !has_free) return;
+      if (static_cast<int>(free_drones_.size()) + 1 >= config_.k)
+        StartAuction();
+      return;
+    }
+    case AuctionPhase::kCollectBids: {
+      // Alg. 1 lines 16-20.
+      if (tick_ - auction_->last_offer_tick >=
+          config_.Ticks(config_.message_period_s)) {
+        ConstellationOffer offer;
+        offer.auction_id = auction_->id;
+        offer.object_id = auction_->object_id;
+        offer.variant = config_.variant;
+        offer.k = config_.k;
+        offer.start_tick = auction_->start_tick;
+        const auto& plan = book_[auction_->object_id].plan;
+        for (int i : auction_->items) {
+          offer.items.push_back(
+              {plan.partitions[i].id, plan.partitions[i].surface_index,
+               plan.partitions[i].viewpoints.front().position_m});
+        }
+        Broadcast(offer, /*loopback=*/false);
+        auction_->last_offer_tick = tick_;
+      }
+      const int bids = static_cast<int>(auction_->bids.size());
+      const bool expired =
+          tick_ >= auction_->start_tick + config_.Ticks(config_.t_a_s);
+      if (bids >= auction_->needed || (expired && bids >= config_.k)) {
+        Allocate();
+      } else if (expired) {
+        CloseAuction(false);  // Alg. 1 lines 26-28
+      }
+      return;
+    }
+    case AuctionPhase::kReplan:
+      if (tick_ >=
+          auction_->decision_tick + config_.Ticks(config_.replan_timeout_s)) {
+        auction_->replan_teams = -1;  // keep the current plan
+        Allocate();
+      }
+      return;
+    case AuctionPhase::kAwaitAcks: {
+      bool all = true;
+      for (const auto& t : auction_->teams)
+        all = all && (t.confirmed || t.failed);
+      if (all || tick_ >= AckDeadlineTick()) {
+        CloseAuction(true);
+        return;
+      }
+      if (tick_ - auction_->last_decision_tick >=
+          config_.Ticks(config_.message_period_s)) {
+        SendDecision();
+      }
+      return;
+    }
+  }
+}
+
+void Agent::StartAuction() {
+  // Alg. 1 line 14: select the oldest object with free constellations.
+  ObjectBook* book = nullptr;
+  for (auto& [id, b] : book_) {
+    if (std::count(b.state.begin(), b.state.end(), ItemState::kFree)) {
+      book = &b;
+      break;
+    }
+  }
+  if (!book) return;
+  CurrentAuction a;
+  a.id = static_cast<AuctionId>(config_.id) * kAuctionIdStride +
+         next_auction_seq_++;
+  a.object_id = book->id;
+  // Items on offer: the whole object (OB, AD) or one surface (SB).
+  int surface = std::numeric_limits<int>::max();
+  for (size_t i = 0; i < book->state.size(); ++i) {
+    if (book->state[i] == ItemState::kFree) {
+      surface = std::min(surface, book->plan.partitions[i].surface_index);
+    }
+  }
+  std::set<int> surfaces;
+  for (size_t i = 0; i < book->state.size(); ++i) {
+    if (book->state[i] != ItemState::kFree) continue;
+    if (config_.variant == Variant::kSB &&
+        book->plan.partitions[i].surface_index != surface) {
+      continue;
+    }
+    a.items.push_back(static_cast<int>(i));
+    surfaces.insert(book->plan.partitions[i].surface_index);
+    book->state[i] = ItemState::kOffered;
+  }
+  const int free = static_cast<int>(free_drones_.size()) + 1;
+  if (config_.variant == Variant::kAD) {
+    // Wait for every free drone, up to one team per surface.
+    const int useful =
+        std::min<int>(free, config_.k * static_cast<int>(surfaces.size()));
+    a.needed = std::max(config_.k, useful / config_.k * config_.k);
+  } else {
+    a.needed = config_.k;
+  }
+  a.start_tick = tick_;
+  a.last_offer_tick = -1000000;
+  // The auctioneer bids in its own auction.
+  std::vector<OfferedItem> offered;
+  for (int i : a.items) {
+    offered.push_back({book->plan.partitions[i].id, 0,
+                       book->plan.partitions[i].viewpoints.front().position_m});
+  }
+  a.bids[config_.id] =
+      BidInfo{config_.id, EtaS(self_.position_m, offered) + OwnLoadS(book->id),
+              self_.position_m};
+  auction_ = std::move(a);
+  phase_ = AuctionPhase::kCollectBids;
+  SetRole(Role::kAuction);
+  RunAuctioneer();  // broadcast the offer now
+}
+
+void Agent::Allocate() {
+  CurrentAuction& a = *auction_;
+  ObjectBook& book = book_[a.object_id];
+  std::vector<Item> items = MakeItems(book.plan, a.items);
+  std::vector<BidInfo> bids;
+  for (const auto& [id, b] : a.bids) bids.push_back(b);
+  std::vector<TeamPlan> plans;
+  if (config_.variant == Variant::kAD) {
+    const int teams =
+        AdaptiveTeamCount(static_cast<int>(bids.size()), items, config_.k);
+    bool fresh = true;
+    for (ItemState s : book.state) {
+      fresh = fresh && (s == ItemState::kFree || s == ItemState::kOffered);
+    }
+    // PAPER-NOTES item 5: delta adapts to the number of parallel teams;
+    // only an object none of whose constellations is assigned yet can be
+    // re-planned.
+    if (a.replan_teams == 0 && teams >= 1 && fresh &&
+        teams != book.plan.parallel_teams) {
+      a.replan_teams = teams;
+      a.replan_request = next_request_++;
+      out_->compute_requests.push_back(
+          {a.replan_request, a.object_id, book.model, config_.k, teams});
+      a.decision_tick = tick_;
+      phase_ = AuctionPhase::kReplan;
+      return;
+    }
+    items = MakeItems(book.plan, a.items);
+    plans = AllocateAdaptive(bids, items, config_.k);
+  } else {
+    plans = AllocateSingleTeam(bids, items, config_.k);
+  }
+  if (plans.empty()) {
+    CloseAuction(false);
+    return;
+  }
+  std::map<DroneId, BidInfo> by_id = a.bids;
+  for (size_t t = 0; t < plans.size(); ++t) {
+    PendingTeam pt;
+    pt.assignment.team_id = a.id * kMaxTeamsPerAuction + static_cast<TeamId>(t);
+    pt.assignment.delta_px_per_m = book.plan.delta_px_per_m;
+    for (int i : plans[t].items) {
+      pt.assignment.partitions.push_back(book.plan.partitions[i]);
+    }
+    std::vector<BidInfo> members;
+    for (DroneId d : plans[t].members) members.push_back(by_id[d]);
+    pt.assignment.members =
+        MatchMembersToViewpoints(members, pt.assignment.partitions.front());
+    pt.item_indices = plans[t].items;
+    a.teams.push_back(std::move(pt));
+  }
+  // Items on offer that no team took go back to the pool.
+  std::set<int> taken;
+  for (const auto& t : a.teams)
+    taken.insert(t.item_indices.begin(), t.item_indices.end());
+  for (int i : a.items) {
+    if (!taken.contains(i)) book.state[i] = ItemState::kFree;
+  }
+  phase_ = AuctionPhase::kAwaitAcks;
+  a.decision_tick = tick_;
+  SendDecision();  // Alg. 1 line 22
+}
+
+void Agent::SendDecision() {
+  CurrentAuction& a = *auction_;
+  Decision d;
+  d.auction_id = a.id;
+  d.object_id = a.object_id;
+  const ObjectBook& book = book_[a.object_id];
+  d.object_footprint = book.model.footprint;
+  d.object_height_m = book.model.height_m;
+  bool self_member = false;
+  for (const auto& t : a.teams) {
+    if (t.confirmed || t.failed) continue;
+    d.teams.push_back(t.assignment);
+    for (DroneId m : t.assignment.members) {
+      self_member = self_member || m == config_.id;
+    }
+  }
+  // Bidders not in any team learn from the broadcast that they lost.
+  Broadcast(d, /*loopback=*/self_member && !team_);
+  a.last_decision_tick = tick_;
+}
+
+void Agent::FailTeam(PendingTeam& team) {
+  team.failed = true;
+  Broadcast(Cancel{auction_->id, team.assignment.team_id}, /*loopback=*/false);
+  for (DroneId m : team.assignment.members) {
+    if (m == config_.id) {
+      self_queue_.push_back({config_.id, config_.id, tick_,
+                             Cancel{auction_->id, team.assignment.team_id}});
+    }
+  }
+  ObjectBook& book = book_[auction_->object_id];
+  for (int i : team.item_indices) book.state[i] = ItemState::kFree;
+}
+
+int64_t Agent::AckDeadlineTick() const {
+  // Confirm well before any bidder's T_c runs out: bids were sent after
+  // the auction started, so their T_c ends after start + T_c.
+  return std::min(
+      auction_->decision_tick + config_.Ticks(config_.ack_timeout_s),
+      auction_->start_tick +
+          config_.Ticks(config_.t_c_s - config_.message_period_s));
+}
+
+void Agent::CloseAuction(bool success) {
+  CurrentAuction& a = *auction_;
+  ObjectBook& book = book_[a.object_id];
+  if (!success) {
+    Broadcast(Cancel{a.id, 0}, /*loopback=*/false);
+    for (int i : a.items) {
+      if (book.state[i] == ItemState::kOffered)
+        book.state[i] = ItemState::kFree;
+    }
+  }
+  for (PendingTeam& t : a.teams) {
+    // Unacknowledged team: withdraw it; its constellations are re-auctioned.
+    if (!t.confirmed && !t.failed) FailTeam(t);
+  }
+  // The auctioneer in one of its own confirmed teams covers next (its own
+  // Confirm is on the way through the local queue).
+  bool own_team_confirmed = false;
+  for (const auto& t : a.teams) {
+    own_team_confirmed =
+        own_team_confirmed ||
+        (t.confirmed && team_ && team_->team.team_id == t.assignment.team_id);
+  }
+  auction_.reset();
+  phase_ = AuctionPhase::kIdle;
+  SetRole(own_team_confirmed || (team_ && team_->confirmed) ? Role::kCover
+                                                            : Role::kExplore);
+  next_request_tick_ = tick_;  // Alg. 1 lines 24 / 28: t_r <- T_r
+}
+
+void Agent::StartFixedTeam(ObjectId id) {
+  // FP: the fixed team covers what its leader found; no bidding.
+  ObjectBook& book = book_[id];
+  CurrentAuction a;
+  a.id = static_cast<AuctionId>(config_.id) * kAuctionIdStride +
+         next_auction_seq_++;
+  a.object_id = id;
+  a.fixed_team = true;
+  for (size_t i = 0; i < book.state.size(); ++i) {
+    if (book.state[i] == ItemState::kFree) {
+      a.items.push_back(static_cast<int>(i));
+      book.state[i] = ItemState::kOffered;
+    }
+  }
+  if (a.items.empty()) return;
+  std::vector<BidInfo> bids;
+  for (DroneId d : FpTeam()) {
+    const geo::Vec3 p = d == config_.id      ? self_.position_m
+                        : peers_.contains(d) ? peers_.at(d).position_m
+                                             : self_.position_m;
+    bids.push_back({d, 0, p});
+  }
+  std::vector<TeamPlan> plans =
+      AllocateSingleTeam(bids, MakeItems(book.plan, a.items), config_.k);
+  PendingTeam pt;
+  pt.assignment.team_id = a.id * kMaxTeamsPerAuction;
+  pt.assignment.delta_px_per_m = book.plan.delta_px_per_m;
+  for (int i : plans.front().items) {
+    pt.assignment.partitions.push_back(book.plan.partitions[i]);
+  }
+  pt.assignment.members =
+      MatchMembersToViewpoints(bids, pt.assignment.partitions.front());
+  pt.item_indices = plans.front().items;
+  a.teams.push_back(std::move(pt));
+  auction_ = std::move(a);
+  phase_ = AuctionPhase::kAwaitAcks;
+  auction_->decision_tick = tick_;
+  SendDecision();
+}
+
+void Agent::MarkProgress(TeamLedger& ledger, int progress) {
+  progress =
+      std::min<int>(progress, static_cast<int>(ledger.item_indices.size()));
+  if (progress <= ledger.progress) return;
+  ledger.progress = progress;
+  auto it = book_.find(ledger.object_id);
+  if (it == book_.end()) return;
+  for (int i = 0; i < progress; ++i) {
+    it->second.state[ledger.item_indices[i]] = ItemState::kDone;
+  }
+}
+
+void Agent::RunLedgers() {
+  for (auto it = ledgers_.begin(); it != ledgers_.end();) {
+    TeamLedger& ledger = it->second;
+    if (ledger.heard_tick.contains(config_.id)) {
+      ledger.heard_tick[config_.id] = tick_;
+      if (team_ && team_->team.team_id == it->first) {
+        MarkProgress(ledger, team_->progress);
+      } else if (last_team_id_ == it->first) {
+        MarkProgress(ledger, last_team_progress_);
+      }
+    }
+    const bool finished =
+        ledger.progress >= static_cast<int>(ledger.item_indices.size());
+    if (ledger.renewing && !finished) {
+      for (const auto& [d, heard] : ledger.heard_tick) {
+        if (tick_ - heard > config_.Ticks(config_.member_timeout_s)) {
+          ledger.renewing = false;  // a member failed
+        }
+      }
+    }
+    if (finished || (!ledger.renewing && tick_ >= ledger.lease_expiry_tick)) {
+      // Lease over: nobody holds these constellations any more, so those
+      // not captured can be auctioned again.
+      auto book = book_.find(ledger.object_id);
+      if (book != book_.end()) {
+        for (size_t i = ledger.progress; i < ledger.item_indices.size(); ++i) {
+          book->second.state[ledger.item_indices[i]] = ItemState::kFree;
+        }
+        if (std::all_of(book->second.state.begin(), book->second.state.end(),
+                        [](ItemState s) { return s == ItemState::kDone; })) {
+          book_.erase(book);
+        }
+      }
+      next_request_tick_ = std::min(next_request_tick_, tick_);
+      it = ledgers_.erase(it);
+      continue;
+    }
+    ++it;
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Bidder and member
+
+void Agent::RunBidderTimers() {
+  if (!bid_ || (team_ && team_->confirmed)) return;
+  if (tick_ - bid_->sent_tick < config_.Ticks(config_.t_c_s)) return;
+  // T_c without the auctioneer's acknowledgment: cancel the bid. Broadcast
+  // so that teammates of an unconfirmed team learn it too.
+  Broadcast(Cancel{bid_->auction_id, team_ ? team_->team.team_id : 0},
+            /*loopback=*/false);
+  bid_.reset();
+  team_.reset();
+}
+
+void Agent::RunMemberTimers() {
+  if (!team_ || !team_->confirmed) return;
+  if (tick_ >= team_->lease_expiry_tick) {
+    LeaveTeam(/*announce=*/true);
+    return;
+  }
+  for (const auto& [d, heard] : team_->heard_tick) {
+    if (d != config_.id &&
+        tick_ - heard > config_.Ticks(config_.member_timeout_s)) {
+      LeaveTeam(/*announce=*/true);  // a teammate failed
+      return;
+    }
+  }
+}
+
+void Agent::JoinTeam(const TeamAssignment& team, AuctionId auction,
+                     DroneId auctioneer, ObjectId object) {
+  Membership m;
+  m.team = team;
+  m.auction_id = auction;
+  m.auctioneer = auctioneer;
+  m.object_id = object;
+  m.joined_tick = tick_;
+  for (size_t i = 0; i < team.members.size(); ++i) {
+    if (team.members[i] == config_.id) m.my_index = static_cast<int>(i);
+    m.heard_tick[team.members[i]] = tick_;
+  }
+  team_ = std::move(m);
+  last_team_id_ = team.team_id;
+  last_team_progress_ = 0;
+}
+
+void Agent::LeaveTeam(bool announce) {
+  if (!team_) return;
+  if (announce && team_->confirmed) {
+    Broadcast(Release{team_->team.team_id, team_->progress},
+              /*loopback=*/team_->auctioneer == config_.id);
+  }
+  last_team_id_ = team_->team.team_id;
+  last_team_progress_ = team_->progress;
+  team_.reset();
+  bid_.reset();
+  SetRole(Role::kExplore);
+}
+
+bool Agent::IsLeader() const {
+  return team_ && team_->team.members.front() == config_.id;
+}
+
+void Agent::CompleteItem() {
+  Membership& m = *team_;
+  ++m.progress;
+  ++captures_;
+  last_team_progress_ = m.progress;
+  m.ready.clear();
+  m.leader_capture_tick = -1;
+  m.scheduled.reset();
+  m.awaiting_group = 0;
+  m.last_ready_tick = -1000000;
+  if (m.progress >= static_cast<int>(m.team.partitions.size())) {
+    // Every constellation captured: back to exploring.
+    last_team_id_ = m.team.team_id;
+    team_.reset();
+    SetRole(Role::kExplore);
+  }
+}
+
+void Agent::CoverStep() {
+  Membership& m = *team_;
+  if (m.progress >= static_cast<int>(m.team.partitions.size())) {
+    Hover();
+    return;
+  }
+  const Partition& part = m.team.partitions[m.progress];
+  const Viewpoint& vp = part.viewpoints[m.my_index];
+  const double d = (self_.position_m - vp.position_m).norm();
+  const bool at = d <= config_.arrive_tolerance_m &&
+                  self_.velocity_mps.norm() <= config_.arrive_speed_mps;
+  GoTo(vp.position_m, vp.yaw_rad, vp.pitch_rad, /*hold_at_target=*/true);
+  if (!m.confirmed) return;
+
+  const DroneId leader = m.team.members.front();
+  if (at && m.awaiting_group == 0) {
+    if (IsLeader()) {
+      m.ready.insert(config_.id);
+    } else if (tick_ - m.last_ready_tick >=
+               config_.Ticks(config_.message_period_s)) {
+      Send(leader, Ready{m.team.team_id, m.progress});
+      m.last_ready_tick = tick_;
+    }
+  }
+  if (IsLeader()) {
+    if (m.leader_capture_tick < 0 && m.ready.size() >= m.team.members.size()) {
+      // Everyone is in place: fix the common capture tick.
+      ++m.attempt;
+      m.leader_capture_tick = tick_ + config_.Ticks(config_.capture_lead_s);
+      CaptureAt c{m.team.team_id, m.progress, m.attempt, m.leader_capture_tick};
+      Broadcast(c, /*loopback=*/false);
+      m.scheduled = c;
+      m.last_capture_at_tick = tick_;
+    } else if (m.leader_capture_tick > tick_ &&
+               tick_ - m.last_capture_at_tick >=
+                   std::max<int64_t>(
+                       1, config_.Ticks(config_.capture_lead_s) / 4)) {
+      Broadcast(CaptureAt{m.team.team_id, m.progress, m.attempt,
+                          m.leader_capture_tick},
+                /*loopback=*/false);
+      m.last_capture_at_tick = tick_;
+    } else if (m.leader_capture_tick >= 0 && m.awaiting_group == 0 &&
+               tick_ > m.leader_capture_tick +
+                           config_.Ticks(2 * config_.message_period_s)) {
+      m.ready.clear();  // the leader itself missed the tick: start over
+      m.leader_capture_tick = -1;
+    }
+  }
+  if (m.scheduled && m.scheduled->capture_tick < tick_) m.scheduled.reset();
+  if (m.scheduled && m.scheduled->capture_tick == tick_) {
+    if (d <= 2 * config_.arrive_tolerance_m) {
+      CaptureCommand c;
+      c.group_id =
+          MakeGroupId(m.team.team_id, m.progress, m.scheduled->attempt);
+      c.object_id = m.object_id;
+      c.partition_id = part.id;
+      c.corners_m = part.corners_m;
+      c.planned_delta_px_per_m = m.team.delta_px_per_m;
+      c.viewpoint = vp;
+      out_->capture = c;
+      m.awaiting_group = c.group_id;
+      m.awaiting_since_tick = tick_;
+    }
+    m.scheduled.reset();
+  }
+  if (m.awaiting_group != 0 &&
+      tick_ - m.awaiting_since_tick >
+          config_.Ticks(2 * config_.message_period_s)) {
+    // No result: treat as a failed group and get ready again.
+    m.awaiting_group = 0;
+    m.last_ready_tick = -1000000;
+    if (IsLeader()) {
+      m.ready.clear();
+      m.leader_capture_tick = -1;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Motion
+
+void Agent::Hover() {
+  out_->setpoint.mode = MotionSetpoint::Mode::kVelocity;
+  out_->setpoint.velocity_mps = geo::Vec3::Zero();
+  out_->setpoint.yaw_rad = self_.yaw_rad;
+}
+
+std::vector<geo::Vec2> Agent::PeerPositions() const {
+  std::vector<geo::Vec2> out;
+  for (const auto& [id, p] : peers_) {
+    const double age_s =
+        Clamp(static_cast<double>(tick_ - p.state_tick) * config_.tick_s, 0, 2);
+    if (tick_ - p.heard_tick > config_.Ticks(config_.member_timeout_s))
+      continue;
+    out.push_back(Xy(p.position_m + p.velocity_mps * age_s));
+  }
+  return out;
+}
+
+void Agent::AddSeparation(geo::Vec3& v) const {
+  v.head<2>() = SeparateVelocity(
+      v.head<2>(), Xy(self_.position_m), PeerPositions(),
+      config_.min_separation_m + 0.5 * config_.separation_margin_m,
+      config_.cruise_speed_mps);
+}
+
+void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
+                 bool hold_at_target) {
+  const geo::Vec2 pos = Xy(self_.position_m);
+  const geo::Vec2 goal = Xy(target);
+  if ((target - nav_target_).norm() > 0.5 ||
+      nav_version_ != obstacles_.version() || nav_path_.empty() ||
+      tick_ - nav_plan_tick_ >= config_.Ticks(1)) {
+    nav_target_ = target;
+    nav_version_ = obstacles_.version();
+    nav_plan_tick_ = tick_;
+    // Peers hovering nearby (at their viewpoints, waiting) are obstacles
+    // too: go around them rather than push past.
+    std::vector<geo::Polygon> convex = obstacles_.Convex();
+    for (const auto& [id, p] : peers_) {
+      if (tick_ - p.heard_tick > config_.Ticks(2 * config_.message_period_s) ||
+          p.velocity_mps.norm() > config_.arrive_speed_mps ||
+          (Xy(p.position_m) - pos).norm() > 30) {
+        continue;
+      }
+      geo::Polygon square;
+      for (int i = 0; i < 4; ++i) {
+        const double a = kPi / 4 + i * kPi / 2;
+        square.push_back(Xy(p.position_m) +
+                         0.3 * geo::Vec2(std::cos(a), std::sin(a)));
+      }
+      convex.push_back(std::move(square));
+    }
+    nav_path_ =
+        PlanPath(pos, goal, convex,
+                 config_.min_separation_m + 0.5 * config_.separation_margin_m,
+                 config_.separation_margin_m);
+  }
+  while (nav_path_.size() > 1 && (nav_path_.front() - pos).norm() < 1.5) {
+    nav_path_.erase(nav_path_.begin());
+  }
+  const geo::Vec2 wp = nav_path_.front();
+  const double dist_goal = (self_.position_m - target).norm();
+  MotionSetpoint& sp = out_->setpoint;
+  sp.camera_pitch_rad = pitch_rad;
+  if (hold_at_target && nav_path_.size() == 1 && dist_goal < 3) {
+    if (dist_goal <= config_.arrive_tolerance_m) {
+      sp.mode = MotionSetpoint::Mode::kPosition;  // hold the viewpoint
+      sp.position_m = target;
+      sp.yaw_rad = yaw_rad;
+      return;
+    }
+    // Final approach: proportional, still keeping clear of peers.
+    geo::Vec3 v = 1.2 * (target - self_.position_m);
+    if (v.norm() > 2.5) v *= 2.5 / v.norm();
+    AddSeparation(v);
+    sp.mode = MotionSetpoint::Mode::kVelocity;
+    sp.velocity_mps = v;
+    sp.yaw_rad = yaw_rad;
+    return;
+  }
+  const geo::Vec2 dir = wp - pos;
+  const double dn = dir.norm();
+  const double heading = dn > 1e-6 ? std::atan2(dir.y(), dir.x()) : yaw_rad;
+  geo::Vec3 v = geo::Vec3::Zero();
+  if (dn > 1e-6) {
+    const double remaining = nav_path_.size() == 1 ? dn : dn + 3;
+    v.head<2>() =
+        dir / dn * std::min(config_.cruise_speed_mps, 0.8 * remaining);
+  }
+  v.z() = Clamp(target.z() - self_.position_m.z(), -config_.climb_speed_mps,
+                config_.climb_speed_mps);
+  sp.mode = MotionSetpoint::Mode::kVelocity;
+  sp.yaw_rad = dist_goal < 6 ? yaw_rad : heading;
+  // Something unknown ahead on the way: remember it and re-plan around it.
+  if (last_perception_ && dist_goal >= 6 &&
+      tick_ - last_perception_->tick <= 2 * config_.perceive_period_ticks &&
+      std::abs(Wrap(last_perception_->camera_yaw_rad - heading)) <
+          config_.yaw_tolerance_rad &&
+      last_perception_->free_distance_ahead_m < config_.obstacle_stop_m &&
+      last_perception_->free_distance_ahead_m < dn) {
+    const geo::Vec2 hit =
+        pos + geo::Vec2(std::cos(heading), std::sin(heading)) *
+                  (last_perception_->free_distance_ahead_m +
+                   config_.point_obstacle_radius_m);
+    obstacles_.AddPoint(hit, config_.point_obstacle_radius_m);
+    v.head<2>().setZero();
+  }
+  if (std::abs(Wrap(self_.yaw_rad - sp.yaw_rad)) > kPi / 2) {
+    v.head<2>() *= 0.3;  // turn before flying on into the unseen
+  }
+  AddSeparation(v);
+  sp.velocity_mps = v;
+}
+
+void Agent::ExploreStep() {
+  const geo::Vec2 pos = Xy(self_.position_m);
+  MotionSetpoint& sp = out_->setpoint;
+  sp.mode = MotionSetpoint::Mode::kVelocity;
+  geo::Vec3 v = geo::Vec3::Zero();
+  v.z() = Clamp(config_.cruise_altitude_m - self_.position_m.z(),
+                -config_.climb_speed_mps, config_.climb_speed_mps);
+  const double before = explorer_.heading_rad();
+  double heading = explorer_.Heading(pos, 2 * config_.cruise_speed_mps);
+  if (heading != before && !turning_) {
+    turning_ = true;
+    turn_started_tick_ = tick_;
+  }
+  const bool fresh =
+      last_perception_ && last_perception_->tick > turn_started_tick_ &&
+      tick_ - last_perception_->tick <= 2 * config_.perceive_period_ticks;
+  const bool facing =
+      fresh && std::abs(Wrap(last_perception_->camera_yaw_rad - heading)) <
+                   config_.yaw_tolerance_rad;
+  // Blocked: the way ahead is short, or anything seen is too near.
+  bool blocked = facing && last_perception_->free_distance_ahead_m <
+                               config_.obstacle_stop_m;
+  double blocked_heading = heading;
+  if (fresh && !turning_) {
+    double nearest = config_.obstacle_stop_m;
+    for (const Detection& d : last_perception_->detections) {
+      if (d.distance_m < nearest) {
+        nearest = d.distance_m;
+        blocked = true;
+        blocked_heading = last_perception_->camera_yaw_rad + d.bearing_rad;
+      }
+    }
+  }
+  if (blocked) {
+    // Sec. 4.5: an obstacle; turn by a random angle away from it.
+    heading = explorer_.OnBlocked(pos, blocked_heading);
+    turning_ = true;
+    turn_started_tick_ = tick_;
+  } else if (turning_ && facing) {
+    turning_ = false;  // the new direction is clear
+  }
+  sp.yaw_rad = heading;
+  if (!turning_) {
+    v.head<2>() = geo::Vec2(std::cos(heading), std::sin(heading)) *
+                  config_.cruise_speed_mps;
+  }
+  AddSeparation(v);
+  sp.velocity_mps = v;
+}
+
+void Agent::FollowLeaderStep() {
+  // FP: followers fly in formation beside their leader.
+  const DroneId leader = FpLeader();
+  const auto it = peers_.find(leader);
+  if (it == peers_.end() || it->second.role != Role::kExplore ||
+      tick_ - it->second.heard_tick > config_.Ticks(config_.member_timeout_s)) {
+    Hover();
+    out_->setpoint.velocity_mps.z() =
+        Clamp(config_.cruise_altitude_m - self_.position_m.z(),
+              -config_.climb_speed_mps, config_.climb_speed_mps);
+    return;
+  }
+  const Peer& p = it->second;
+  const double age_s =
+      Clamp(static_cast<double>(tick_ - p.state_tick) * config_.tick_s, 0, 2);
+  const geo::Vec3 at = p.position_m + p.velocity_mps * age_s;
+  geo::Vec2 fwd = Xy(p.velocity_mps);
+  fwd = fwd.norm() > 0.5 ? geo::Vec2(fwd.normalized()) : geo::Vec2(1, 0);
+  const geo::Vec2 left(-fwd.y(), fwd.x());
+  const std::vector<DroneId> team = FpTeam();
+  const int slot = static_cast<int>(
+      std::find(team.begin(), team.end(), config_.id) - team.begin());
+  const double side =
+      (slot % 2 == 1 ? 1.0 : -1.0) * ((slot + 1) / 2) *
+      (config_.min_separation_m + 2 * config_.separation_margin_m);
+  geo::Vec3 target = at;
+  target.head<2>() += left * side;
+  target.z() = config_.cruise_altitude_m;
+  // A slot in or near a building: trail straight behind the leader.
+  auto blocked = [&](const geo::Vec3& t) {
+    for (const auto& c : obstacles_.Convex()) {
+      if (geo::PointInPolygon(c, Xy(t)) ||
+          geo::DistanceToBoundary(c, Xy(t)) < config_.min_separation_m + 0.5) {
+        return true;
+      }
+    }
+    return false;
+  };
+  if (blocked(target)) {
+    target = at;
+    target.head<2>() -= fwd * std::abs(side);
+    target.z() = config_.cruise_altitude_m;
+    if (blocked(target)) {
+      Hover();
+      return;
+    }
+  }
+  // Fly to the slot around what is known of buildings and obstacles.
+  GoTo(target, std::atan2(fwd.y(), fwd.x()), 0, /*hold_at_target=*/false);
+}
+
+void Agent::Behave() {
+  if (team_) {
+    CoverStep();
+    return;
+  }
+  if (observation_) {
+    ObserveStep();
+    return;
+  }
+  if (role_ == Role::kAuction) {
+    Hover();  // the auctioneer waits for bids and acknowledgments
+    out_->setpoint.velocity_mps.z() =
+        Clamp(config_.cruise_altitude_m - self_.position_m.z(),
+              -config_.climb_speed_mps, config_.climb_speed_mps);
+    return;
+  }
+  if (config_.variant == Variant::kFP && !FpTeam().empty() &&
+      FpLeader() != config_.id) {
+    FollowLeaderStep();
+    return;
+  }
+  ExploreStep();
+}
+
+void Agent::MaybeHeartbeat() {
+  const bool fp_leader = config_.variant == Variant::kFP && config_.k > 1 &&
+                         FpLeader() == config_.id;
+  // Drones flying in a team share their positions four times as often, so
+  // that teammates converging on neighbouring viewpoints keep apart.
+  const double period_s = fp_leader || team_ ? config_.message_period_s / 4
+                                             : config_.message_period_s;
+  if (tick_ - last_heartbeat_tick_ >= config_.Ticks(period_s)) {
+    Heartbeat h;
+    h.position_m = self_.position_m;
+    h.velocity_mps = self_.velocity_mps;
+    h.role = role_;
+    h.team_id = team_ ? team_->team.team_id : last_team_id_;
+    h.team_progress = team_ ? team_->progress : last_team_progress_;
+    h.in_team = team_ && team_->confirmed;
+    for (auto& [id, ledger] : ledgers_) {
+      if (!ledger.renewing) continue;
+      ledger.lease_expiry_tick = tick_ + config_.Ticks(config_.lease_s);
+      h.leases.push_back({id, ledger.lease_expiry_tick});
+      // A self-member renews directly.
+      if (team_ && team_->team.team_id == id) {
+        team_->lease_expiry_tick = ledger.lease_expiry_tick;
+      }
+    }
+    Broadcast(h, /*loopback=*/false);
+    last_heartbeat_tick_ = tick_;
+  }
+  // Re-announce own objects: often while observing, rarely afterwards.
+  const int64_t announce_ticks =
+      config_.Ticks((observation_ ? 2 : 5) * config_.message_period_s);
+  if (tick_ - last_announce_tick_ >= announce_ticks) {
+    if (observation_) AnnounceOwn(observation_->object_id, false);
+    for (const auto& [id, book] : book_) AnnounceOwn(id, false);
+    last_announce_tick_ = tick_;
+  }
+}
+
+std::string_view PayloadName(const Payload& payload) {
+  static constexpr std::string_view kNames[] = {"role_request",
+                                                "role_reply",
+                                                "constellation_offer",
+                                                "bid",
+                                                "decision",
+                                                "ack",
+                                                "confirm",
+                                                "cancel",
+                                                "release",
+                                                "object_announcement",
+                                                "heartbeat",
+                                                "ready",
+                                                "capture_at"};
+  return kNames[payload.index()];
+}
+
+}  // namespace simcov::agent

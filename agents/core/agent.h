@@ -1,0 +1,343 @@
+// The drone agent's decision engine: a deterministic, tick-driven state
+// machine of Fig. 2 (explore, observe, auction, cover) running Algorithm 1
+// as auctioneer and the bidding and team protocol around it.
+//
+// An adapter drives it: once per world tick it passes a TickInput (own
+// state, the perception and service results that arrived, the broker
+// envelopes delivered at this tick) to Step() and carries out the
+// TickOutput (motion setpoint, outgoing envelopes, service calls, an
+// optional capture). The agent knows only its own state, its sensors and
+// what peers told it. Not thread-safe; one instance per drone.
+#ifndef SIMCOV_AGENTS_CORE_AGENT_H_
+#define SIMCOV_AGENTS_CORE_AGENT_H_
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "agents/core/allocation.h"
+#include "agents/core/config.h"
+#include "agents/core/explorer.h"
+#include "agents/core/messages.h"
+#include "agents/core/navigation.h"
+#include "agents/core/types.h"
+
+namespace simcov::agent {
+
+struct TickInput {
+  int64_t tick = 0;   // world tick t
+  double time_s = 0;  // simulated time of tick t, s
+  DroneState self;    // own state at tick t
+  // Depth-frame detections, when a Perceive call finished since last tick.
+  std::optional<PerceptionResult> perception;
+  std::vector<Envelope> inbox;  // broker envelopes due at tick t
+  std::vector<AbstractResult> abstract_results;
+  std::vector<ComputeResult> compute_results;
+  std::vector<CaptureResult> capture_results;
+};
+
+struct TickOutput {
+  MotionSetpoint setpoint;
+  std::vector<Envelope> outbox;  // to = 0 broadcasts
+  bool perceive = false;         // call Perceive for this tick's frame
+  std::vector<AbstractRequest> abstract_requests;
+  std::vector<ComputeRequest> compute_requests;
+  std::optional<CaptureCommand> capture;  // submit with this tick's command
+  std::vector<RoleChange> role_changes;
+};
+
+// Group id of a simultaneous capture: unique per team, constellation and
+// attempt.
+GroupId MakeGroupId(TeamId team, int item_index, int attempt);
+
+class Agent {
+ public:
+  // Fails when `config` does not validate.
+  static absl::StatusOr<std::unique_ptr<Agent>> Create(const Config& config);
+
+  // REQUIRES: config.Validate().ok().
+  explicit Agent(const Config& config);
+
+  // Advances the agent to `input.tick`. Ticks must increase.
+  TickOutput Step(const TickInput& input);
+
+  Role role() const { return role_; }
+  // Simulated seconds spent in each role, indexed by Role.
+  const std::array<double, kRoleCount>& role_seconds() const {
+    return role_seconds_;
+  }
+
+  // Constellations this drone holds now: its confirmed team, under a valid
+  // lease, and the partitions not captured yet.
+  struct Holding {
+    TeamId team_id = 0;
+    ObjectId object_id = 0;
+    std::vector<int> partition_ids;
+  };
+  std::optional<Holding> holding() const;
+
+  // Objects this drone auctions (own, with constellations not yet known
+  // to be captured).
+  int own_objects() const { return static_cast<int>(book_.size()); }
+  // Partitions this drone captured as a team member (successful groups).
+  int captures() const { return captures_; }
+  int64_t tick() const { return tick_; }
+  const DroneState& state() const { return self_; }
+
+ private:
+  // --- Known world -------------------------------------------------------
+  struct KnownObject {
+    ObjectId id = 0;
+    int64_t detected_tick = 0;
+    geo::Vec2 center_m = geo::Vec2::Zero();
+    double radius_m = 0;
+    bool has_model = false;
+  };
+  struct Peer {
+    geo::Vec3 position_m = geo::Vec3::Zero();
+    geo::Vec3 velocity_mps = geo::Vec3::Zero();
+    int64_t heard_tick = 0;
+    int64_t state_tick = 0;  // tick of the position
+    Role role = Role::kExplore;
+    TeamId team_id = 0;
+  };
+
+  // --- Observation (observe role) -----------------------------------------
+  enum class ObservePhase { kApproach, kCircle, kAscend, kAbstract, kCompute };
+  struct Observation {
+    ObjectId object_id = 0;
+    int64_t detected_tick = 0;
+    int64_t start_tick = 0;
+    ObservePhase phase = ObservePhase::kApproach;
+    std::vector<DepthSample> samples;
+    geo::Vec2 face_m = geo::Vec2::Zero();  // last seen face, m
+    double distance_m = 0;                 // last seen distance, m
+    double bearing_world_rad = 0;          // direction to the face, rad
+    int64_t seen_tick = 0;
+    geo::Vec2 loop_start_m = geo::Vec2::Zero();
+    double swept_rad = 0;
+    double last_bearing_rad = 0;
+    double ascent_altitude_m = 0;
+    int misses = 0;
+    RequestId request_id = 0;
+    int64_t retry_tick = -1;
+    geo::ObjectModel model;
+    std::optional<ConstellationPlan> plan;  // ready; leave at cruise altitude
+  };
+
+  // --- Auctioneer (Algorithm 1) --------------------------------------------
+  enum class ItemState { kFree, kOffered, kAssigned, kDone };
+  struct ObjectBook {
+    ObjectId id = 0;
+    geo::ObjectModel model;
+    ConstellationPlan plan;
+    std::vector<ItemState> state;
+  };
+  enum class AuctionPhase {
+    kIdle,
+    kAwaitReplies,
+    kCollectBids,
+    kReplan,
+    kAwaitAcks
+  };
+  struct PendingTeam {
+    TeamAssignment assignment;
+    std::vector<int> item_indices;
+    std::set<DroneId> acked;
+    bool confirmed = false;
+    bool failed = false;  // a member withdrew before confirmation
+  };
+  struct CurrentAuction {
+    AuctionId id = 0;
+    ObjectId object_id = 0;
+    std::vector<int> items;  // plan indices on offer
+    int needed = 0;          // bids that let the auction decide early
+    std::map<DroneId, BidInfo> bids;
+    int64_t start_tick = 0;
+    int64_t last_offer_tick = 0;
+    int64_t decision_tick = 0;
+    int64_t last_decision_tick = 0;
+    RequestId replan_request = 0;
+    int replan_teams = 0;
+    std::vector<PendingTeam> teams;
+    bool fixed_team = false;  // FP: no bidding, the team is given
+  };
+  // A confirmed team as its auctioneer keeps it.
+  struct TeamLedger {
+    ObjectId object_id = 0;
+    std::vector<DroneId> members;
+    std::vector<int> item_indices;  // in covering order
+    int progress = 0;
+    std::map<DroneId, int64_t> heard_tick;
+    int64_t created_tick = 0;
+    int64_t lease_expiry_tick = 0;
+    bool renewing = true;
+  };
+
+  // --- Bidder and member ----------------------------------------------------
+  struct OutstandingBid {
+    AuctionId auction_id = 0;
+    DroneId auctioneer = 0;
+    int64_t sent_tick = 0;
+  };
+  struct Membership {
+    TeamAssignment team;
+    AuctionId auction_id = 0;
+    DroneId auctioneer = 0;
+    ObjectId object_id = 0;
+    int my_index = 0;
+    bool confirmed = false;
+    bool finished = false;
+    int64_t joined_tick = 0;
+    int64_t lease_expiry_tick = 0;
+    int progress = 0;
+    std::map<DroneId, int64_t> heard_tick;
+    int64_t last_ready_tick = -1;
+    std::optional<CaptureAt> scheduled;
+    GroupId awaiting_group = 0;
+    int64_t awaiting_since_tick = 0;
+    // Leader only.
+    std::set<DroneId> ready;
+    int attempt = 0;
+    int64_t leader_capture_tick = -1;
+    int64_t last_capture_at_tick = -1;
+  };
+
+  // Step parts, in call order.
+  void HandleServiceResults(const TickInput& in);
+  void HandlePerception(const PerceptionResult& p);
+  void HandleEnvelope(const Envelope& e);
+  void RunBidderTimers();
+  void RunMemberTimers();
+  void RunAuctioneer();
+  void RunLedgers();
+  void Behave();
+  void MaybeHeartbeat();
+
+  // Messages.
+  void Send(DroneId to, Payload payload);
+  void Broadcast(Payload payload, bool loopback);
+  void OnRoleRequest(DroneId from, const RoleRequest& m);
+  void OnRoleReply(DroneId from, const RoleReply& m);
+  void OnOffer(DroneId from, const ConstellationOffer& m);
+  void OnBid(DroneId from, const Bid& m);
+  void OnDecision(DroneId from, const Decision& m);
+  void OnAck(DroneId from, const Ack& m);
+  void OnConfirm(DroneId from, const Confirm& m);
+  void OnCancel(DroneId from, const Cancel& m);
+  void OnRelease(DroneId from, const Release& m);
+  void OnAnnouncement(DroneId from, const ObjectAnnouncement& m);
+  void OnHeartbeat(DroneId from, const Heartbeat& m);
+  void OnReady(DroneId from, const Ready& m);
+  void OnCaptureAt(DroneId from, const CaptureAt& m);
+
+  // Role machine.
+  void SetRole(Role role);
+  bool CanBid() const;
+  bool CanStartObserving() const;
+  bool AuctionProcessMayRun() const;
+
+  // Observation.
+  void StartObservation(const Detection& d, const PerceptionResult& p);
+  void FinishObservation();  // plan known, back at cruise altitude
+  void AbandonObservation();
+  void AnnounceOwn(ObjectId id, bool withdrawn);
+  std::optional<ObjectId> Associate(const geo::Vec2& p) const;
+
+  // Auctioneer helpers.
+  void StartAuction();
+  void Allocate();
+  void SendDecision();
+  void CloseAuction(bool success);
+  void FailTeam(PendingTeam& team);
+  int64_t AckDeadlineTick() const;
+  void StartFixedTeam(ObjectId id);
+  double OwnLoadS(ObjectId except) const;
+  double EtaS(const geo::Vec3& from,
+              const std::vector<OfferedItem>& items) const;
+  void MarkProgress(TeamLedger& ledger, int progress);
+
+  // Member helpers.
+  void JoinTeam(const TeamAssignment& team, AuctionId auction,
+                DroneId auctioneer, ObjectId object);
+  void LeaveTeam(bool announce);
+  void CoverStep();
+  void CompleteItem();
+  bool IsLeader() const;
+
+  // Motion.
+  void GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
+            bool hold_at_target);
+  void ExploreStep();
+  void FollowLeaderStep();
+  void ObserveStep();
+  void Hover();
+  std::vector<geo::Vec2> PeerPositions() const;
+  void AddSeparation(geo::Vec3& v) const;
+
+  int FpLeader() const;  // leader of this drone's FP team, 0 if none
+  std::vector<DroneId> FpTeam() const;
+
+  Config config_;
+  Explorer explorer_;
+  ObstacleMap obstacles_;
+
+  int64_t tick_ = -1;
+  DroneState self_;
+  TickOutput* out_ = nullptr;
+  Role role_ = Role::kExplore;
+  std::array<double, kRoleCount> role_seconds_{};
+  int64_t last_heartbeat_tick_ = -1000000;
+  int64_t last_announce_tick_ = -1000000;
+  int64_t last_perceive_tick_ = -1000000;
+  RequestId next_request_ = 1;
+  int64_t next_object_seq_ = 1;
+  int64_t next_auction_seq_ = 1;
+  int captures_ = 0;
+
+  std::deque<Envelope> self_queue_;
+  std::map<DroneId, Peer> peers_;
+  std::map<ObjectId, KnownObject> known_;
+  std::optional<PerceptionResult> last_perception_;
+
+  // Explore.
+  bool turning_ = false;
+  int64_t turn_started_tick_ = 0;
+  std::optional<Observation> observation_;
+
+  // Auctioneer.
+  std::map<ObjectId, ObjectBook> book_;
+  AuctionPhase phase_ = AuctionPhase::kIdle;
+  int64_t next_request_tick_ = 0;
+  int64_t request_tick_ = 0;
+  std::set<DroneId> free_drones_;
+  std::optional<CurrentAuction> auction_;
+  std::map<TeamId, TeamLedger> ledgers_;
+  std::map<RequestId, ObjectId> pending_compute_;
+
+  // Bidder / member.
+  std::optional<OutstandingBid> bid_;
+  std::set<AuctionId> bid_history_;
+  std::optional<ConstellationOffer> best_offer_;
+  DroneId best_offer_from_ = 0;
+  double best_offer_cost_ = 0;
+  std::optional<Membership> team_;
+  TeamId last_team_id_ = 0;
+  int last_team_progress_ = 0;
+
+  // Navigation.
+  geo::Vec3 nav_target_ = geo::Vec3::Zero();
+  std::vector<geo::Vec2> nav_path_;
+  int nav_version_ = -1;
+  int64_t nav_plan_tick_ = -1000000;
+};
+
+}  // namespace simcov::agent
+
+#endif  // SIMCOV_AGENTS_CORE_AGENT_H_

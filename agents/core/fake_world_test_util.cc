@@ -1,0 +1,390 @@
+#include "agents/core/fake_world_test_util.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace simcov::agent::testing {
+namespace {
+
+constexpr double kHalfHfov = std::numbers::pi / 6;  // 30 degrees
+const double kTanHalfVfov = 540.0 / 1662.8;
+
+double Wrap(double a) { return std::remainder(a, 2 * std::numbers::pi); }
+
+// Entry distance of the ray p + t d into the rectangle, or +inf.
+double RayBox(const geo::Vec2& p, const geo::Vec2& d, const Box& b) {
+  double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 2; ++a) {
+    if (std::abs(d[a]) < 1e-12) {
+      if (p[a] < b.min_m[a] || p[a] > b.max_m[a]) {
+        return std::numeric_limits<double>::infinity();
+      }
+      continue;
+    }
+    double ta = (b.min_m[a] - p[a]) / d[a];
+    double tb = (b.max_m[a] - p[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1 ? t0 : std::numeric_limits<double>::infinity();
+}
+
+bool InsideBox(const geo::Vec2& p, const Box& b, double margin) {
+  return p.x() > b.min_m.x() - margin && p.x() < b.max_m.x() + margin &&
+         p.y() > b.min_m.y() - margin && p.y() < b.max_m.y() + margin;
+}
+
+geo::ObjectModel AbstractSamples(const std::vector<DepthSample>& samples) {
+  geo::ObjectModel m;
+  if (samples.empty()) return m;
+  geo::Vec2 lo(1e18, 1e18), hi(-1e18, -1e18);
+  for (const auto& s : samples) {
+    lo = lo.cwiseMin(s.surface_point_m.head<2>());
+    hi = hi.cwiseMax(s.surface_point_m.head<2>());
+    m.height_m = std::max(m.height_m, s.surface_point_m.z());
+  }
+  m.footprint = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
+  m.walls = geo::WallsFromFootprint(m.footprint, m.height_m);
+  return m;
+}
+
+ConstellationPlan PlanFor(const geo::ObjectModel& model, int k,
+                          int parallel_teams) {
+  ConstellationPlan plan;
+  plan.k = k;
+  plan.parallel_teams = parallel_teams;
+  const double distance = parallel_teams <= 1 ? 8 : parallel_teams == 2 ? 7 : 6;
+  plan.delta_px_per_m = 1662.8 / distance;
+  const double baseline = 4;
+  const double max_len = 12;
+  int id = 0;
+  for (size_t w = 0; w < model.walls.size(); ++w) {
+    const geo::Wall& wall = model.walls[w];
+    const int parts =
+        std::max(1, static_cast<int>(std::ceil(wall.LengthM() / max_len)));
+    const geo::Vec2 dir = wall.Direction();
+    const geo::Vec2 normal = wall.OutwardNormal();
+    const double z = std::max(3.0, wall.height_m / 2);
+    for (int p = 0; p < parts; ++p) {
+      Partition part;
+      part.id = id++;
+      part.surface_index = static_cast<int>(w);
+      const geo::Vec2 a = wall.start + dir * (wall.LengthM() * p / parts);
+      const geo::Vec2 b = wall.start + dir * (wall.LengthM() * (p + 1) / parts);
+      part.corners_m = {geo::Vec3(a.x(), a.y(), 0), geo::Vec3(b.x(), b.y(), 0),
+                        geo::Vec3(b.x(), b.y(), wall.height_m),
+                        geo::Vec3(a.x(), a.y(), wall.height_m)};
+      const geo::Vec2 mid = 0.5 * (a + b) + normal * distance;
+      for (int i = 0; i < k; ++i) {
+        const double off = (i - (k - 1) / 2.0) * baseline;
+        const geo::Vec2 xy = mid + dir * off;
+        Viewpoint v;
+        v.position_m = geo::Vec3(xy.x(), xy.y(), z);
+        v.yaw_rad = std::atan2(-normal.y(), -normal.x());
+        part.viewpoints.push_back(v);
+      }
+      plan.partitions.push_back(std::move(part));
+    }
+  }
+  return plan;
+}
+
+}  // namespace
+
+FakeWorld::FakeWorld(const WorldOptions& options, std::vector<Box> boxes,
+                     const Config& base, int num_agents, int num_drones)
+    : options_(options),
+      boxes_(std::move(boxes)),
+      base_(base),
+      num_agents_(num_agents),
+      num_drones_(num_drones),
+      rng_(options.seed) {
+  const int cols = static_cast<int>(std::ceil(std::sqrt(num_drones)));
+  for (DroneId id = 1; id <= num_drones; ++id) {
+    DroneState s;
+    const int i = id - 1;
+    s.position_m = geo::Vec3((i % cols) * 4.0 - 2.0 * (cols - 1),
+                             (i / cols) * 4.0 - 2.0 * (cols - 1), 0.5);
+    states_[id] = s;
+    if (id <= num_agents) {
+      Config c = base;
+      c.id = id;
+      c.num_drones = num_drones;
+      agents_[id] = std::make_unique<Agent>(c);
+    }
+  }
+}
+
+void FakeWorld::SetScriptedPosition(DroneId id, const geo::Vec3& p) {
+  states_[id].position_m = p;
+}
+
+void FakeWorld::Inject(DroneId from, DroneId to, Payload payload) {
+  Envelope e{from, to, tick_, std::move(payload)};
+  if (to == 0) {
+    for (DroneId r = 1; r <= num_drones_; ++r) {
+      if (r != from)
+        in_flight_.push_back({tick_ + options_.latency_ticks, r, e});
+    }
+  } else {
+    in_flight_.push_back({tick_ + options_.latency_ticks, to, e});
+  }
+}
+
+std::vector<Envelope> FakeWorld::TakeFor(DroneId scripted) {
+  std::vector<Envelope> out;
+  out.swap(scripted_inbox_[scripted]);
+  return out;
+}
+
+void FakeWorld::Route(const Envelope& e) {
+  sent_.push_back(e);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (DroneId r = 1; r <= num_drones_; ++r) {
+    if (r == e.from || (e.to != 0 && e.to != r)) continue;
+    if (drop && drop(e, r)) continue;
+    if (options_.loss > 0 && u(rng_) < options_.loss) continue;
+    in_flight_.push_back({tick_ + options_.latency_ticks, r, e});
+  }
+}
+
+PerceptionResult FakeWorld::Perceive(DroneId id) const {
+  const DroneState& s = states_.at(id);
+  PerceptionResult r;
+  r.tick = tick_;
+  r.camera_position_m = s.position_m;
+  r.camera_yaw_rad = s.yaw_rad;
+  r.free_distance_ahead_m = std::numeric_limits<double>::infinity();
+  const geo::Vec2 p = s.position_m.head<2>();
+  const geo::Vec2 axis(std::cos(s.yaw_rad), std::sin(s.yaw_rad));
+  // Rays every 2 degrees across the horizontal field of view; the nearest
+  // hit of each box is its detection (nearest pixel of the cluster).
+  for (const Box& b : boxes_) {
+    if (InsideBox(p, b, 0)) continue;
+    double best_t = std::numeric_limits<double>::infinity();
+    double best_bearing = 0;
+    for (int i = -15; i <= 15; ++i) {
+      const double bearing = i * kHalfHfov / 15;
+      const geo::Vec2 dir(std::cos(s.yaw_rad + bearing),
+                          std::sin(s.yaw_rad + bearing));
+      const double t = RayBox(p, dir, b);
+      if (t < best_t) {
+        best_t = t;
+        best_bearing = bearing;
+      }
+      if (std::abs(i) <= 3 && b.height_m + 0.5 > s.position_m.z() &&
+          t <= options_.camera_range_m) {
+        r.free_distance_ahead_m = std::min(r.free_distance_ahead_m, t);
+      }
+    }
+    if (!std::isfinite(best_t) || best_t > options_.camera_range_m) continue;
+    if (s.position_m.z() > b.height_m + best_t * kTanHalfVfov) continue;
+    const geo::Vec2 face =
+        p + best_t * geo::Vec2(std::cos(s.yaw_rad + best_bearing),
+                               std::sin(s.yaw_rad + best_bearing));
+    Detection det;
+    det.cls = b.obstacle ? DetectionClass::kObstacle : DetectionClass::kObject;
+    det.distance_m = best_t;
+    det.bearing_rad = best_bearing;
+    det.face_position_m =
+        geo::Vec3(face.x(), face.y(), std::min(s.position_m.z(), b.height_m));
+    det.pixel_count = static_cast<int>(1e5 / (best_t * best_t + 1)) + 100;
+    r.detections.push_back(det);
+  }
+  return r;
+}
+
+void FakeWorld::Integrate(DroneId id, const MotionSetpoint& sp) {
+  DroneState& s = states_[id];
+  const double dt = base_.tick_s;
+  geo::Vec3 want = sp.velocity_mps;
+  if (sp.mode == MotionSetpoint::Mode::kPosition) {
+    want = 1.2 * (sp.position_m - s.position_m);
+    if (want.norm() > 3) want *= 3 / want.norm();
+  }
+  if (want.norm() > options_.max_speed_mps) {
+    want *= options_.max_speed_mps / want.norm();
+  }
+  geo::Vec3 dv = want - s.velocity_mps;
+  const double max_dv = options_.max_accel_mps2 * dt;
+  if (dv.norm() > max_dv) dv *= max_dv / dv.norm();
+  s.velocity_mps += dv;
+  s.position_m += s.velocity_mps * dt;
+  s.position_m.z() = std::max(0.5, s.position_m.z());
+  const double dyaw = Wrap(sp.yaw_rad - s.yaw_rad);
+  const double max_yaw = 2.0 * dt;
+  s.yaw_rad = Wrap(s.yaw_rad + std::max(-max_yaw, std::min(max_yaw, dyaw)));
+}
+
+int FakeWorld::BoxOf(const geo::Polygon& footprint) const {
+  geo::Vec2 c = geo::Vec2::Zero();
+  for (const auto& v : footprint) c += v;
+  c /= static_cast<double>(std::max<size_t>(1, footprint.size()));
+  int best = -1;
+  double best_d = 1e18;
+  for (size_t i = 0; i < boxes_.size(); ++i) {
+    const double d = (0.5 * (boxes_[i].min_m + boxes_[i].max_m) - c).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+void FakeWorld::Step() {
+  // Deliveries due now, in (sent tick, sender) order.
+  std::vector<Delivery> due;
+  std::vector<Delivery> later;
+  for (auto& d : in_flight_) {
+    (d.due_tick <= tick_ ? due : later).push_back(std::move(d));
+  }
+  in_flight_.swap(later);
+  std::stable_sort(due.begin(), due.end(),
+                   [](const Delivery& a, const Delivery& b) {
+                     return a.envelope.sent_tick != b.envelope.sent_tick
+                                ? a.envelope.sent_tick < b.envelope.sent_tick
+                                : a.envelope.from < b.envelope.from;
+                   });
+  std::map<DroneId, std::vector<Envelope>> inbox;
+  for (auto& d : due) {
+    if (!states_[d.to].alive) continue;
+    if (d.to > num_agents_) {
+      scripted_inbox_[d.to].push_back(std::move(d.envelope));
+    } else {
+      inbox[d.to].push_back(std::move(d.envelope));
+    }
+  }
+
+  std::map<GroupId, std::vector<std::pair<DroneId, CaptureCommand>>> groups;
+  for (DroneId id = 1; id <= num_agents_; ++id) {
+    if (!states_[id].alive) continue;
+    TickInput in;
+    in.tick = tick_;
+    in.time_s = time_s();
+    in.self = states_[id];
+    auto take_due = [&](auto& queue, auto& target) {
+      for (auto it = queue.begin(); it != queue.end();) {
+        if (it->first <= tick_) {
+          target.push_back(std::move(it->second));
+          it = queue.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    };
+    std::vector<PerceptionResult> frames;
+    take_due(perceptions_[id], frames);
+    if (!frames.empty()) in.perception = frames.back();
+    take_due(abstracts_[id], in.abstract_results);
+    take_due(computes_[id], in.compute_results);
+    in.capture_results.swap(capture_results_[id]);
+    in.inbox = std::move(inbox[id]);
+
+    TickOutput out = agents_[id]->Step(in);
+    setpoints_[id] = out.setpoint;
+    for (Envelope& e : out.outbox) {
+      e.sent_tick = tick_;
+      Route(e);
+    }
+    if (out.perceive) perceptions_[id].push_back({tick_ + 1, Perceive(id)});
+    for (const auto& r : out.abstract_requests) {
+      AbstractResult res;
+      res.request_id = r.request_id;
+      res.model = AbstractSamples(r.samples);
+      res.ok = res.model.footprint.size() >= 3;
+      abstracts_[id].push_back({tick_ + options_.service_delay_ticks, res});
+    }
+    for (const auto& r : out.compute_requests) {
+      ComputeResult res;
+      res.request_id = r.request_id;
+      res.ok = true;
+      res.plan = PlanFor(r.model, r.k, r.parallel_teams);
+      plans_[r.object_id] = res.plan;
+      object_box_[r.object_id] = BoxOf(r.model.footprint);
+      computes_[id].push_back({tick_ + options_.service_delay_ticks, res});
+    }
+    if (out.capture)
+      groups[out.capture->group_id].push_back({id, *out.capture});
+  }
+
+  // Simultaneous captures: k members, same tick, each at its viewpoint.
+  for (const auto& [group, members] : groups) {
+    bool ok = static_cast<int>(members.size()) == base_.k;
+    for (const auto& [id, c] : members) {
+      ok = ok && (states_[id].position_m - c.viewpoint.position_m).norm() <=
+                     options_.capture_tolerance_m;
+    }
+    if (ok) {
+      ++successful_captures_;
+      captured_[members.front().second.object_id].insert(
+          members.front().second.partition_id);
+    }
+    for (const auto& [id, c] : members)
+      capture_results_[id].push_back({group, ok});
+  }
+
+  CheckInvariants();
+  for (DroneId id = 1; id <= num_agents_; ++id) {
+    if (states_[id].alive) Integrate(id, setpoints_[id]);
+  }
+  // Collisions and separation (world truth).
+  for (DroneId a = 1; a <= num_agents_; ++a) {
+    if (!states_[a].alive) continue;
+    const geo::Vec3& p = states_[a].position_m;
+    for (const Box& b : boxes_) {
+      if (p.z() < b.height_m && InsideBox(p.head<2>(), b, 0.3)) ++collisions_;
+    }
+    for (DroneId c = a + 1; c <= num_agents_; ++c) {
+      if (!states_[c].alive) continue;
+      if ((states_[c].position_m - p).norm() < 3.0 && p.z() > 1) {
+        ++separation_violations_;
+      }
+    }
+  }
+  ++tick_;
+}
+
+void FakeWorld::CheckInvariants() {
+  std::map<std::pair<ObjectId, int>, TeamId> held;
+  bool any = false;
+  for (DroneId id = 1; id <= num_agents_; ++id) {
+    if (!states_[id].alive) continue;
+    const auto h = agents_[id]->holding();
+    if (!h) continue;
+    any = true;
+    for (int pid : h->partition_ids) {
+      auto [it, inserted] = held.try_emplace({h->object_id, pid}, h->team_id);
+      if (!inserted && it->second != h->team_id) ++double_holdings_;
+    }
+  }
+  holding_ticks_ += any;
+}
+
+int FakeWorld::covered_boxes() const {
+  std::set<int> covered;
+  for (const auto& [object, plan] : plans_) {
+    auto it = captured_.find(object);
+    if (it == captured_.end()) continue;
+    bool all = true;
+    for (const auto& p : plan.partitions)
+      all = all && it->second.contains(p.id);
+    if (all) covered.insert(object_box_.at(object));
+  }
+  int n = 0;
+  for (size_t i = 0; i < boxes_.size(); ++i) {
+    n += !boxes_[i].obstacle && covered.contains(static_cast<int>(i));
+  }
+  return n;
+}
+
+bool FakeWorld::AllCovered() const {
+  int targets = 0;
+  for (const Box& b : boxes_) targets += !b.obstacle;
+  return covered_boxes() == targets;
+}
+
+}  // namespace simcov::agent::testing

@@ -1,0 +1,166 @@
+// Broker payloads of the coordination protocol (Algorithm 1 and the team
+// protocol around it). The broker relays them without reading them; the
+// adapter converts them to and from protobuf.
+#ifndef SIMCOV_AGENTS_CORE_MESSAGES_H_
+#define SIMCOV_AGENTS_CORE_MESSAGES_H_
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "agents/core/types.h"
+
+namespace simcov::agent {
+
+// Alg. 1 line 9: who is free to bid? Broadcast by an auctioneer every T_r.
+struct RoleRequest {
+  ObjectId object_id = 0;  // object the auctioneer wants to assign
+};
+
+// Answer to a RoleRequest, sent to the requester only by drones free to bid.
+struct RoleReply {
+  Role role = Role::kExplore;
+  geo::Vec3 position_m = geo::Vec3::Zero();
+  double load_s = 0;  // the drone's own pending work, s
+};
+
+// One item offered in an auction: a constellation (partition).
+struct OfferedItem {
+  int partition_id = 0;
+  int surface_index = 0;
+  geo::Vec3 first_viewpoint_m = geo::Vec3::Zero();  // m
+};
+
+// Alg. 1 line 16: the constellations on offer. Broadcast, repeated every
+// message period until T_a.
+struct ConstellationOffer {
+  AuctionId auction_id = 0;
+  ObjectId object_id = 0;
+  Variant variant = Variant::kAD;
+  int k = 1;
+  int64_t start_tick = 0;  // when the auction started; older ones win ties
+  std::vector<OfferedItem> items;
+};
+
+// A bid; lower cost is a better ("higher") bid.
+struct Bid {
+  AuctionId auction_id = 0;
+  double eta_s = 0;   // estimated time to reach the nearest offered viewpoint
+  double load_s = 0;  // bidder's current load, s
+  double cost_s = 0;  // eta_s + load_s
+  geo::Vec3 position_m = geo::Vec3::Zero();
+};
+
+// One team of k drones and the constellations it covers, in order.
+struct TeamAssignment {
+  TeamId team_id = 0;
+  std::vector<DroneId> members;       // member i takes viewpoint i
+  std::vector<Partition> partitions;  // in covering order
+  double delta_px_per_m = 0;          // planned resolution, px/m
+};
+
+// Alg. 1 line 22: the allocation. Broadcast (every bidder learns whether it
+// won), repeated to members that have not acknowledged yet.
+struct Decision {
+  AuctionId auction_id = 0;
+  ObjectId object_id = 0;
+  std::vector<TeamAssignment> teams;
+  geo::Polygon object_footprint;  // for obstacle bypass, m
+  double object_height_m = 0;
+};
+
+// A winner accepts its place in a team (Alg. 1 line 23).
+struct Ack {
+  AuctionId auction_id = 0;
+  TeamId team_id = 0;
+};
+
+// The auctioneer's acknowledgment of a fully acknowledged team: the team
+// now holds its constellations until `lease_expiry_tick`, renewed through
+// the auctioneer's heartbeats.
+struct Confirm {
+  AuctionId auction_id = 0;
+  TeamId team_id = 0;
+  int64_t lease_expiry_tick = 0;
+};
+
+// Withdrawal: a bidder cancels its bid after T_c without acknowledgment
+// (team_id 0), or the auctioneer closes an auction or an unacknowledged
+// team (team_id 0 = the whole auction).
+struct Cancel {
+  AuctionId auction_id = 0;
+  TeamId team_id = 0;
+};
+
+// A member leaves a confirmed team (teammate lost, lease lapsed) and no
+// longer holds its constellations. `progress` constellations were captured.
+struct Release {
+  TeamId team_id = 0;
+  int progress = 0;
+};
+
+// A newly detected object, or an update of it (Sec. 4.5 detection; lets
+// peers associate their detections by position so one object is observed
+// once). The earliest (detected_tick, announcer) wins a conflict.
+struct ObjectAnnouncement {
+  ObjectId object_id = 0;
+  int64_t detected_tick = 0;
+  geo::Vec2 center_m = geo::Vec2::Zero();  // estimate, m
+  double radius_m = 0;                     // extent estimate, m
+  std::optional<geo::ObjectModel> model;   // once abstracted
+  bool withdrawn = false;  // the announcer yields to an earlier announcement
+};
+
+// Lease renewal carried in an auctioneer's heartbeat.
+struct Lease {
+  TeamId team_id = 0;
+  int64_t expiry_tick = 0;
+};
+
+// Broadcast every message period (1 s, Sec. 5.1): own state, the team the
+// drone is in (or was last in) and its progress, and lease renewals.
+struct Heartbeat {
+  geo::Vec3 position_m = geo::Vec3::Zero();
+  geo::Vec3 velocity_mps = geo::Vec3::Zero();
+  Role role = Role::kExplore;
+  TeamId team_id = 0;     // current or last team, 0 = none
+  int team_progress = 0;  // constellations of that team captured
+  bool in_team = false;   // still holding that team's constellations
+  std::vector<Lease> leases;
+};
+
+// A team member is at its viewpoint of constellation `item_index`.
+struct Ready {
+  TeamId team_id = 0;
+  int item_index = 0;
+};
+
+// The team leader fixes the tick at which every member captures.
+struct CaptureAt {
+  TeamId team_id = 0;
+  int item_index = 0;
+  int attempt = 0;
+  int64_t capture_tick = 0;
+};
+
+using Payload = std::variant<RoleRequest, RoleReply, ConstellationOffer, Bid,
+                             Decision, Ack, Confirm, Cancel, Release,
+                             ObjectAnnouncement, Heartbeat, Ready, CaptureAt>;
+
+// Name of the payload type, for per-type message counters.
+std::string_view PayloadName(const Payload& payload);
+
+// A broker envelope. `to` = 0 broadcasts to every other drone; the broker
+// does not echo a broadcast back to its sender.
+struct Envelope {
+  DroneId from = 0;
+  DroneId to = 0;
+  int64_t sent_tick = 0;  // stamped by the sender
+  Payload payload;
+};
+
+}  // namespace simcov::agent
+
+#endif  // SIMCOV_AGENTS_CORE_MESSAGES_H_

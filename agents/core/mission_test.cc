@@ -1,0 +1,173 @@
+// Whole missions of several agents in the fake world: every variant
+// completes, and no constellation is ever held by two teams at once, over
+// many seeds, with message loss and with a failing drone.
+#include <gtest/gtest.h>
+
+#include "agents/core/fake_world_test_util.h"
+
+namespace simcov::agent {
+namespace {
+
+using testing::Box;
+using testing::FakeWorld;
+using testing::WorldOptions;
+
+Config SmallArea(Variant variant, int k, uint64_t seed) {
+  Config c;
+  c.variant = variant;
+  c.k = k;
+  c.seed = seed;
+  c.area_min_m = geo::Vec2(-50, -50);
+  c.area_max_m = geo::Vec2(50, 50);
+  return c;
+}
+
+std::vector<Box> TwoBuildings() {
+  return {Box{geo::Vec2(15, 10), geo::Vec2(30, 22), 12},
+          Box{geo::Vec2(-35, -30), geo::Vec2(-20, -18), 9}};
+}
+
+// Runs until every building is covered or `max_s` simulated seconds.
+double RunMission(FakeWorld& world, double max_s) {
+  while (world.time_s() < max_s && !world.AllCovered()) world.Step();
+  return world.time_s();
+}
+
+struct Case {
+  Variant variant;
+  int k;
+  int drones;
+};
+
+class MissionTest : public ::testing::TestWithParam<Case> {};
+
+TEST_P(MissionTest, CompletesWithoutDoubleHoldingOrCollision) {
+  const Case c = GetParam();
+  FakeWorld world(WorldOptions{}, TwoBuildings(), SmallArea(c.variant, c.k, 7),
+                  c.drones, c.drones);
+  const double t = RunMission(world, 1500);
+  EXPECT_TRUE(world.AllCovered())
+      << "covered " << world.covered_boxes() << " of 2 after " << t << " s";
+  EXPECT_EQ(world.double_holdings(), 0);
+  EXPECT_EQ(world.collisions(), 0);
+  EXPECT_GT(world.successful_captures(), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Variants, MissionTest,
+    ::testing::Values(Case{Variant::kAD, 2, 4}, Case{Variant::kOB, 2, 4},
+                      Case{Variant::kSB, 2, 4}, Case{Variant::kFP, 2, 4},
+                      Case{Variant::kAD, 1, 2}, Case{Variant::kAD, 3, 4},
+                      Case{Variant::kOB, 1, 2}, Case{Variant::kFP, 1, 2},
+                      // m = k = 2: both drones become auctioneers at once.
+                      Case{Variant::kSB, 2, 2}, Case{Variant::kAD, 2, 2},
+                      Case{Variant::kFP, 3, 6}, Case{Variant::kSB, 3, 6}));
+
+// The invariant over many seeds, with 30 % message loss and 3 ticks of
+// latency: no constellation is ever held by two teams at once, and the
+// missions still complete.
+TEST(MissionInvariantTest, NoConstellationHeldTwiceOverManySeeds) {
+  int completed = 0, runs = 0;
+  int64_t holding_ticks = 0;
+  for (Variant variant : {Variant::kAD, Variant::kOB, Variant::kSB}) {
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+      WorldOptions options;
+      options.loss = 0.3;
+      options.latency_ticks = 3;
+      options.seed = seed;
+      FakeWorld world(options, TwoBuildings(), SmallArea(variant, 2, seed), 4,
+                      4);
+      RunMission(world, 1500);
+      ++runs;
+      completed += world.AllCovered();
+      holding_ticks += world.holding_ticks();
+      EXPECT_EQ(world.double_holdings(), 0)
+          << VariantName(variant) << " seed " << seed;
+    }
+  }
+  EXPECT_GT(holding_ticks, 1000);  // teams did hold constellations
+  EXPECT_GE(completed, runs - 1) << completed << " of " << runs;
+}
+
+// Scripted losses: every Confirm and half of the Decisions never arrive.
+// Members confirm from the lease in the auctioneer's heartbeat, repeated
+// decisions reach the rest, and the missions complete.
+TEST(MissionLossTest, LostConfirmsAndDecisions) {
+  for (Variant variant : {Variant::kAD, Variant::kOB, Variant::kSB}) {
+    FakeWorld world(WorldOptions{}, TwoBuildings(), SmallArea(variant, 2, 4), 4,
+                    4);
+    world.drop = [](const Envelope& e, DroneId) {
+      return std::holds_alternative<Confirm>(e.payload) ||
+             (std::holds_alternative<Decision>(e.payload) &&
+              e.sent_tick % 2 == 0);
+    };
+    RunMission(world, 1500);
+    EXPECT_TRUE(world.AllCovered()) << VariantName(variant);
+    EXPECT_EQ(world.double_holdings(), 0);
+  }
+}
+
+// The checker itself: two auctions handing the same constellations to two
+// one-drone teams are reported.
+TEST(MissionInvariantTest, CheckerReportsADoubleHolding) {
+  Config c = SmallArea(Variant::kOB, 1, 1);
+  FakeWorld world(WorldOptions{}, {}, c, 2, 3);
+  for (int i = 0; i < 10; ++i) world.Step();
+  for (int64_t seq : {1, 2}) {
+    ConstellationOffer o;
+    o.auction_id = 3 * kAuctionIdStride + seq;
+    o.object_id = 3 * kObjectIdStride + 1;
+    o.k = 1;
+    o.items = {{0, 0, geo::Vec3(5, 0, 6)}};
+    world.Inject(3, 0, o);
+    for (int i = 0; i < 3; ++i) world.Step();
+    Decision d;
+    d.auction_id = o.auction_id;
+    d.object_id = o.object_id;
+    Partition p;
+    p.id = 0;
+    p.viewpoints = {{geo::Vec3(5, 0, 6), 0, 0}};
+    d.teams = {{o.auction_id * kMaxTeamsPerAuction,
+                {static_cast<DroneId>(seq)},
+                {p},
+                100}};
+    world.Inject(3, 0, d);
+    for (int i = 0; i < 3; ++i) world.Step();
+    world.Inject(3, static_cast<DroneId>(seq),
+                 Confirm{o.auction_id, d.teams[0].team_id, world.tick() + 100});
+    for (int i = 0; i < 3; ++i) world.Step();
+  }
+  ASSERT_TRUE(world.agent(1).holding().has_value());
+  ASSERT_TRUE(world.agent(2).holding().has_value());
+  EXPECT_GT(world.double_holdings(), 0);
+}
+
+// A drone fails while it is in a team: its teammate releases, the lease
+// runs out, the rest is auctioned again and the mission completes.
+TEST(MissionFailureTest, DroneFailingMidTeamIsReplaced) {
+  for (Variant variant : {Variant::kAD, Variant::kOB}) {
+    FakeWorld world(WorldOptions{}, TwoBuildings(), SmallArea(variant, 2, 3), 4,
+                    4);
+    DroneId victim = 0;
+    while (world.time_s() < 600 && victim == 0) {
+      world.Step();
+      for (DroneId id = 1; id <= 4 && victim == 0; ++id) {
+        const auto h = world.agent(id).holding();
+        if (h && h->partition_ids.size() >= 2 &&
+            world.agent(id).captures() >= 1) {
+          victim = id;
+        }
+      }
+    }
+    ASSERT_NE(victim, 0) << VariantName(variant);
+    world.Kill(victim);
+    RunMission(world, 2000);
+    EXPECT_TRUE(world.AllCovered())
+        << VariantName(variant) << ": covered " << world.covered_boxes();
+    EXPECT_EQ(world.double_holdings(), 0);
+    EXPECT_EQ(world.collisions(), 0);
+  }
+}
+
+}  // namespace
+}  // namespace simcov::agent

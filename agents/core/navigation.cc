@@ -1,0 +1,234 @@
+#include "agents/core/navigation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <queue>
+
+namespace simcov::agent {
+namespace {
+
+double Cross(const geo::Vec2& o, const geo::Vec2& a, const geo::Vec2& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+bool StrictlyInsideConvex(const geo::Polygon& convex, const geo::Vec2& p) {
+  const size_t n = convex.size();
+  if (n < 3) return false;
+  for (size_t i = 0; i < n; ++i) {
+    if (Cross(convex[i], convex[(i + 1) % n], p) <= 1e-9) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+geo::Polygon ConvexHull(std::vector<geo::Vec2> points) {
+  std::sort(points.begin(), points.end(),
+            [](const geo::Vec2& a, const geo::Vec2& b) {
+              return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+            });
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  if (points.size() < 3) return points;
+  // Andrew's monotone chain.
+  std::vector<geo::Vec2> hull(2 * points.size());
+  size_t k = 0;
+  for (const auto& p : points) {
+    while (k >= 2 && Cross(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  for (size_t i = points.size() - 1, t = k + 1; i > 0; --i) {
+    const auto& p = points[i - 1];
+    while (k >= t && Cross(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+geo::Polygon InflateConvex(const geo::Polygon& convex, double distance_m) {
+  const size_t n = convex.size();
+  geo::Polygon out;
+  if (n < 3) return out;
+  out.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const geo::Vec2& prev = convex[(i + n - 1) % n];
+    const geo::Vec2& cur = convex[i];
+    const geo::Vec2& next = convex[(i + 1) % n];
+    // Outward normals (right of the edge direction for a CCW polygon).
+    const geo::Vec2 e1 = (cur - prev).normalized();
+    const geo::Vec2 e2 = (next - cur).normalized();
+    const geo::Vec2 n1(e1.y(), -e1.x());
+    const geo::Vec2 n2(e2.y(), -e2.x());
+    const geo::Vec2 bis = n1 + n2;
+    const double half_cos = bis.norm() / 2;  // cos of half the turn angle
+    // Sharp corners are capped at 4x the distance (a wide mitre).
+    const double len = distance_m / std::max(half_cos, 0.25);
+    out.push_back(cur + bis.normalized() * len);
+  }
+  return out;
+}
+
+bool SegmentCrossesConvex(const geo::Vec2& a, const geo::Vec2& b,
+                          const geo::Polygon& convex) {
+  const size_t n = convex.size();
+  if (n < 3) return false;
+  // Cyrus-Beck clipping of a + t (b - a), t in [0, 1].
+  const geo::Vec2 d = b - a;
+  double t0 = 0, t1 = 1;
+  for (size_t i = 0; i < n; ++i) {
+    const geo::Vec2& p = convex[i];
+    const geo::Vec2 e = convex[(i + 1) % n] - p;
+    const geo::Vec2 inward(-e.y(), e.x());  // left of the edge: inside
+    const double num = inward.dot(a - p);
+    const double den = inward.dot(d);
+    if (std::abs(den) < 1e-12) {
+      if (num < 0) return false;  // parallel and outside
+      continue;
+    }
+    const double t = -num / den;
+    if (den > 0) {
+      t0 = std::max(t0, t);
+    } else {
+      t1 = std::min(t1, t);
+    }
+    if (t0 > t1) return false;
+  }
+  const double length = d.norm();
+  if (length < 1e-9) return StrictlyInsideConvex(convex, a);
+  if ((t1 - t0) * length < 1e-6) return false;
+  // A chord along an edge only touches: check the clipped midpoint.
+  return StrictlyInsideConvex(convex, a + d * (0.5 * (t0 + t1)));
+}
+
+std::vector<geo::Vec2> PlanPath(const geo::Vec2& start, const geo::Vec2& goal,
+                                const std::vector<geo::Polygon>& raw,
+                                double clearance_m, double node_margin_m) {
+  std::vector<geo::Polygon> obstacles;
+  for (const auto& o : raw) {
+    if (o.size() < 3 || StrictlyInsideConvex(o, start) ||
+        StrictlyInsideConvex(o, goal)) {
+      continue;
+    }
+    const double room = std::min(geo::DistanceToBoundary(o, start),
+                                 geo::DistanceToBoundary(o, goal)) -
+                        0.1;
+    const double c = std::max(0.0, std::min(clearance_m, room));
+    obstacles.push_back(c > 0 ? InflateConvex(o, c) : o);
+  }
+  // Node 0 = start, node 1 = goal, then inflated vertices.
+  std::vector<geo::Vec2> nodes = {start, goal};
+  for (const auto& obstacle : obstacles) {
+    for (const auto& v : InflateConvex(obstacle, node_margin_m)) {
+      bool free = true;
+      for (const auto& other : obstacles) {
+        if (StrictlyInsideConvex(other, v)) free = false;
+      }
+      if (free) nodes.push_back(v);
+    }
+  }
+  auto clear = [&](size_t i, size_t j) {
+    for (const auto& o : obstacles) {
+      if (SegmentCrossesConvex(nodes[i], nodes[j], o)) return false;
+    }
+    return true;
+  };
+  if (clear(0, 1)) return {goal};
+  // Dijkstra over the visibility graph.
+  const size_t n = nodes.size();
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<int> prev(n, -1);
+  std::vector<bool> done(n, false);
+  dist[0] = 0;
+  for (size_t iter = 0; iter < n; ++iter) {
+    int u = -1;
+    for (size_t i = 0; i < n; ++i) {
+      if (!done[i] && (u < 0 || dist[i] < dist[u])) u = static_cast<int>(i);
+    }
+    if (u < 0 || std::isinf(dist[u])) break;
+    if (u == 1) break;
+    done[u] = true;
+    for (size_t v = 0; v < n; ++v) {
+      if (done[v] || static_cast<int>(v) == u) continue;
+      const double w = (nodes[u] - nodes[v]).norm();
+      if (dist[u] + w < dist[v] && clear(u, v)) {
+        dist[v] = dist[u] + w;
+        prev[v] = u;
+      }
+    }
+  }
+  if (prev[1] < 0) return {goal};
+  std::vector<geo::Vec2> path;
+  for (int v = 1; v != 0; v = prev[v]) path.push_back(nodes[v]);
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+void ObstacleMap::SetFootprint(long long id, const geo::Polygon& footprint) {
+  geo::Polygon hull = ConvexHull(footprint);
+  if (hull.size() < 3) return;
+  for (auto& f : footprints_) {
+    if (f.id == id) {
+      f.hull = std::move(hull);
+      ++version_;
+      return;
+    }
+  }
+  footprints_.push_back({id, std::move(hull)});
+  ++version_;
+}
+
+void ObstacleMap::AddPoint(const geo::Vec2& p, double radius_m) {
+  for (const auto& f : footprints_) {
+    if (geo::PointInPolygon(f.hull, p) ||
+        geo::DistanceToBoundary(f.hull, p) < radius_m) {
+      return;
+    }
+  }
+  for (const auto& q : points_) {
+    if ((q.p - p).norm() < radius_m) return;
+  }
+  points_.push_back({p, radius_m});
+  ++version_;
+}
+
+std::vector<geo::Polygon> ObstacleMap::Convex() const {
+  std::vector<geo::Polygon> out;
+  out.reserve(footprints_.size() + points_.size());
+  for (const auto& f : footprints_) out.push_back(f.hull);
+  for (const auto& q : points_) {
+    // An octagon circumscribing the circle of radius r.
+    const double r = q.radius_m / std::cos(std::numbers::pi / 8);
+    geo::Polygon octagon;
+    for (int i = 0; i < 8; ++i) {
+      const double a = std::numbers::pi / 8 + i * std::numbers::pi / 4;
+      octagon.push_back(q.p + r * geo::Vec2(std::cos(a), std::sin(a)));
+    }
+    out.push_back(std::move(octagon));
+  }
+  return out;
+}
+
+geo::Vec2 SeparateVelocity(const geo::Vec2& desired_mps,
+                           const geo::Vec2& self_m,
+                           const std::vector<geo::Vec2>& peers_m, double keep_m,
+                           double max_speed_mps) {
+  geo::Vec2 v = desired_mps;
+  geo::Vec2 push = geo::Vec2::Zero();
+  for (const auto& p : peers_m) {
+    const geo::Vec2 away = self_m - p;
+    const double d = away.norm();
+    if (d >= keep_m) continue;
+    const geo::Vec2 n = d > 1e-6 ? geo::Vec2(away / d) : geo::Vec2(1, 0);
+    const double towards = -v.dot(n);
+    if (towards > 0) v += towards * n;
+    push += n * max_speed_mps * (keep_m - d) / keep_m;
+  }
+  v += push;
+  const double norm = v.norm();
+  if (norm > max_speed_mps) v *= max_speed_mps / norm;
+  return v;
+}
+
+}  // namespace simcov::agent

@@ -1,0 +1,78 @@
+// Collision-free paths to viewpoints (Sec. 4.5, "obstacle bypass"): fly
+// straight when the segment is clear; otherwise go around what the drone
+// knows of the obstacle at a safe distance, along the obstacle's inflated
+// convex hull (wall following at a fixed clearance, planned ahead).
+#ifndef SIMCOV_AGENTS_CORE_NAVIGATION_H_
+#define SIMCOV_AGENTS_CORE_NAVIGATION_H_
+
+#include <vector>
+
+#include "world/geometry.h"
+
+namespace simcov::agent {
+
+// Convex hull, counter-clockwise, without repeated points.
+geo::Polygon ConvexHull(std::vector<geo::Vec2> points);
+
+// Offsets every edge of a counter-clockwise convex polygon outwards by
+// `distance_m`, keeping the vertex count (mitred corners).
+geo::Polygon InflateConvex(const geo::Polygon& convex, double distance_m);
+
+// True when segment [a, b] passes through the interior of the
+// counter-clockwise convex polygon for more than a touch.
+bool SegmentCrossesConvex(const geo::Vec2& a, const geo::Vec2& b,
+                          const geo::Polygon& convex);
+
+// Shortest path from `start` to `goal` keeping `clearance_m` from every
+// obstacle (convex, counter-clockwise): the waypoints after `start`, ending
+// with `goal`. Where `start` or `goal` is nearer an obstacle than the
+// clearance (a viewpoint close to a wall, a drone pushed aside), that
+// obstacle keeps only the clearance the endpoint has, less 0.1 m; an
+// obstacle containing an endpoint is ignored. Waypoints are taken
+// `node_margin_m` outside the inflated obstacles. When no path exists,
+// returns {goal}.
+std::vector<geo::Vec2> PlanPath(const geo::Vec2& start, const geo::Vec2& goal,
+                                const std::vector<geo::Polygon>& obstacles,
+                                double clearance_m, double node_margin_m);
+
+// What a drone knows of the things to avoid: object footprints from
+// announcements and decisions, and points where its camera saw something.
+class ObstacleMap {
+ public:
+  // Adds or replaces the footprint of object `id`.
+  void SetFootprint(long long id, const geo::Polygon& footprint);
+  // Adds a seen point of an obstacle or object of radius `radius_m`;
+  // merged with a known point nearer than `radius_m`.
+  void AddPoint(const geo::Vec2& p, double radius_m);
+
+  // Convex obstacles: footprint hulls and octagons around seen points.
+  std::vector<geo::Polygon> Convex() const;
+  // Bumped whenever the map changes, so paths are re-planned.
+  int version() const { return version_; }
+
+ private:
+  struct Footprint {
+    long long id;
+    geo::Polygon hull;
+  };
+  struct Point {
+    geo::Vec2 p;
+    double radius_m;
+  };
+  std::vector<Footprint> footprints_;
+  std::vector<Point> points_;
+  int version_ = 0;
+};
+
+// Adjusts a desired horizontal velocity (m/s) near peers: for every peer
+// nearer than `keep_m` the component towards it is removed and a push away
+// is added, growing linearly to `max_speed_mps` at contact. The result is
+// capped at `max_speed_mps`.
+geo::Vec2 SeparateVelocity(const geo::Vec2& desired_mps,
+                           const geo::Vec2& self_m,
+                           const std::vector<geo::Vec2>& peers_m, double keep_m,
+                           double max_speed_mps);
+
+}  // namespace simcov::agent
+
+#endif  // SIMCOV_AGENTS_CORE_NAVIGATION_H_
