@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -180,6 +181,7 @@ GroupResult CaptureValidator::Evaluate(
   const CaptureRequest& req = members[0].request;
   r.group_id = req.group_id;
   for (const CaptureMember& m : members) r.drone_ids.push_back(m.drone_id);
+  r.partition = req.partition;
   auto fail = [&](CaptureOutcome o, std::string reason) {
     r.outcome = o;
     r.reason = std::move(reason);
@@ -305,6 +307,7 @@ GroupResult CaptureValidator::Evaluate(
   // resolution, are covered.
   const CameraPose& lead = members[0].pose;
   int on_object = 0;
+  std::map<int, int> hits_per_object;
   std::vector<std::pair<RayHit, geo::Vec3>> to_mark;
   for (const geo::Vec3& s : samples) {
     const geo::Vec3 dir = s - lead.position;
@@ -314,6 +317,7 @@ GroupResult CaptureValidator::Evaluate(
       continue;
     }
     ++on_object;
+    ++hits_per_object[h.shape];
     const geo::Vec3 q = lead.position + h.t * dir;
     bool ok = true;
     for (const CaptureMember& m : members) {
@@ -326,6 +330,11 @@ GroupResult CaptureValidator::Evaluate(
       }
     }
     if (ok) to_mark.emplace_back(h, q);
+  }
+  for (const auto& [shape, hits] : hits_per_object) {
+    if (r.object_index < 0 || hits > hits_per_object[r.object_index]) {
+      r.object_index = shape;
+    }
   }
   if (on_object == 0) {
     return fail(CaptureOutcome::kNoSurface,

@@ -58,6 +58,11 @@ struct GroupResult {
   double min_overlap_fraction = 0;     // lowest pairwise overlap
   double newly_covered_m2 = 0;
   std::vector<int> drone_ids;
+  std::array<geo::Vec3, 4> partition{};  // as the group requested, metres
+  // Object of interest most of the partition's samples lie on (index into
+  // the scene's objects), -1 when none.
+  int object_index = -1;
+  std::string object_id;  // its scenario id, filled in by the simulation
 };
 
 class CaptureValidator {

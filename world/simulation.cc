@@ -56,6 +56,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   for (int i = 0; i < drone_count; ++i) {
     Drone d;
     d.state.id = i + 1;
+    d.camera_pitch = config.camera_pitch;
     const int c = i % cols, r = i / cols;
     d.state.position_m =
         geo::Vec3((c - (cols - 1) / 2.0) * sp, (r - (rows - 1) / 2.0) * sp,
@@ -176,7 +177,7 @@ void Simulation::RenderFrames() {
     frame->drone_id = d.state.id;
     frame->tick = tick_;
     frame->sim_time_s = now;
-    CameraPose pose{d.state.position_m, d.state.yaw, config_.camera_pitch};
+    CameraPose pose{d.state.position_m, d.state.yaw, d.camera_pitch};
     camera_->Render(pose, others,
                     MixSeed(seed_, static_cast<uint64_t>(tick_) * 1024 +
                                        static_cast<uint64_t>(d.state.id)),
@@ -212,17 +213,21 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
     d.command_status = ValidateCommand(d.state.id, it->second);
     if (!d.command_status.ok()) continue;
     setpoints[d.state.id - 1] = it->second.setpoint;
+    if (it->second.camera_pitch) d.camera_pitch = *it->second.camera_pitch;
     if (it->second.capture) {
       ++d.captures;
       groups[it->second.capture->group_id].push_back(
           {d.state.id,
-           CameraPose{d.state.position_m, d.state.yaw, config_.camera_pitch},
+           CameraPose{d.state.position_m, d.state.yaw, d.camera_pitch},
            *it->second.capture});
     }
   }
   // Captures of tick t are checked with the poses of tick t.
   for (auto& [id, members] : groups) {
     GroupResult r = validator_->Evaluate(members, tick_);
+    if (r.object_index >= 0 && r.object_index < scene_->object_count()) {
+      r.object_id = scene_->shapes()[r.object_index].id;
+    }
     if (r.outcome == CaptureOutcome::kValid) {
       ++counters_.groups_valid;
       completed_groups_.insert(id);

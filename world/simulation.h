@@ -44,6 +44,9 @@ struct DroneCommand {
   int64_t tick = 0;  // must equal the current tick
   Setpoint setpoint;
   std::optional<CaptureRequest> capture;
+  // Gimbal pitch from this tick on, radians in [-pi/2, pi/2]; unset keeps
+  // the current one.
+  std::optional<double> camera_pitch = std::nullopt;
 };
 
 struct DroneStats {
@@ -148,6 +151,7 @@ class Simulation {
     int captures = 0;
     double failed_at_s = -1;
     bool frame_ready = false;
+    double camera_pitch = 0;  // gimbal pitch, radians
     std::deque<std::shared_ptr<const DepthFrame>> frames;
     std::vector<GroupResult> last_results;
     absl::Status command_status;

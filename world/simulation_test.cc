@@ -85,6 +85,8 @@ TEST(SimulationTest, CapturesOfOneGroupMustShareATick) {
   EXPECT_EQ(sim->last_results(1)[0].outcome, CaptureOutcome::kValid)
       << sim->last_results(1)[0].reason;
   EXPECT_GT(sim->coverage().ObjectFraction(0), 0);
+  EXPECT_EQ(sim->last_results(1)[0].object_id, sim->scene().shapes()[0].id);
+  EXPECT_EQ(sim->last_results(1)[0].partition[2], Request().partition[2]);
   EXPECT_EQ(sim->Stats().groups_valid, 1);
   EXPECT_EQ(sim->Stats().groups_invalid, 2);
   // A completed group id cannot be used again.
@@ -92,6 +94,33 @@ TEST(SimulationTest, CapturesOfOneGroupMustShareATick) {
   c1.capture = Request();
   EXPECT_EQ(sim->ValidateCommand(1, c1).code(),
             absl::StatusCode::kFailedPrecondition);
+}
+
+TEST(SimulationTest, CameraPitchOfTheCommandIsUsedForCaptures) {
+  auto sim = Make(WallScenario(), 2);
+  FlyToPair(*sim);
+  // Both cameras looking straight down cannot see the wall partition.
+  DroneCommand c1 = GoTo(*sim, {15, -2, 10});
+  c1.capture = Request();
+  c1.camera_pitch = -M_PI / 2;
+  DroneCommand c2 = GoTo(*sim, {15, 2, 10});
+  c2.capture = Request();
+  c2.camera_pitch = -M_PI / 2;
+  sim->Step({{1, c1}, {2, c2}});
+  ASSERT_EQ(sim->last_results(1).size(), 1u);
+  EXPECT_EQ(sim->last_results(1)[0].outcome, CaptureOutcome::kOffTarget);
+  // Level again (the pitch persists until changed): valid.
+  c1 = GoTo(*sim, {15, -2, 10});
+  c1.capture = Request();
+  c1.capture->group_id = "level";
+  c1.camera_pitch = 0;
+  c2 = GoTo(*sim, {15, 2, 10});
+  c2.capture = c1.capture;
+  c2.camera_pitch = 0;
+  sim->Step({{1, c1}, {2, c2}});
+  ASSERT_EQ(sim->last_results(2).size(), 1u);
+  EXPECT_EQ(sim->last_results(2)[0].outcome, CaptureOutcome::kValid)
+      << sim->last_results(2)[0].reason;
 }
 
 TEST(SimulationTest, InvalidCommandIsHeldAndReported) {

@@ -173,6 +173,7 @@ absl::StatusOr<std::string> Supervisor::Start(const ChildSpec& spec) {
                      tail.empty() ? "" : absl::StrCat("; stderr:\n", tail)));
   };
 
+  if (!spec.is_server) return std::string();
   const auto give_up = std::chrono::steady_clock::now() + spec.ready_timeout;
   std::string address;
   while (address.empty()) {
@@ -259,6 +260,12 @@ void Supervisor::StopAll(std::chrono::milliseconds grace) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+}
+
+std::vector<std::string> Supervisor::RunningNames() const {
+  std::vector<std::string> names;
+  for (const Child& child : running_) names.push_back(child.name);
+  return names;
 }
 
 std::vector<pid_t> Supervisor::RunningPids() const {

@@ -29,6 +29,8 @@ struct ChildSpec {
   std::map<std::string, std::string> env;  // added to the parent's env
   std::chrono::milliseconds ready_timeout{15000};  // listening + SERVING
   bool wait_for_health = true;  // false: only wait for the listening line
+  // false: a client process (an agent); Start returns "" once it is forked.
+  bool is_server = true;
 };
 
 struct ChildExit {
@@ -65,8 +67,9 @@ class Supervisor {
   void StopAll(
       std::chrono::milliseconds grace = std::chrono::milliseconds(2000));
 
-  // Pids of children that are still running.
+  // Pids and names of children that are still running (not yet reaped).
   std::vector<pid_t> RunningPids() const;
+  std::vector<std::string> RunningNames() const;
   const std::string& log_dir() const { return log_dir_; }
 
  private:

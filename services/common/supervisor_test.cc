@@ -163,3 +163,27 @@ TEST(Supervisor, ChildrenDieWithTheirParent) {
 
 }  // namespace
 }  // namespace simcov::rpc
+
+namespace simcov::rpc {
+namespace {
+
+TEST(Supervisor, ClientProcessesAreStartedWithoutWaiting) {
+  Supervisor supervisor;
+  ChildSpec spec = Testd("client", {"--exit-after-ms", "200"});
+  spec.is_server = false;
+  auto started = supervisor.Start(spec);
+  ASSERT_TRUE(started.ok()) << started.status();
+  EXPECT_EQ(*started, "");
+  EXPECT_EQ(supervisor.RunningNames(), std::vector<std::string>{"client"});
+  std::vector<ChildExit> exited;
+  for (int i = 0; i < 600 && exited.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    exited = supervisor.PollExited();
+  }
+  ASSERT_EQ(exited.size(), 1u);
+  EXPECT_EQ(exited[0].exit_code, 3);
+  EXPECT_TRUE(supervisor.RunningNames().empty());
+}
+
+}  // namespace
+}  // namespace simcov::rpc

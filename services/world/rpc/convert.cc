@@ -200,6 +200,15 @@ absl::Status CommandFromProto(const v1::DriveCommand& in, DroneCommand* out) {
       out->setpoint = Setpoint::Hold();
       break;
   }
+  out->camera_pitch.reset();
+  if (in.has_camera_pitch()) {
+    const double pitch = in.camera_pitch();
+    if (!std::isfinite(pitch) || std::abs(pitch) > M_PI / 2 + 1e-9) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "camera_pitch must be finite and within [-pi/2, pi/2], got ", pitch));
+    }
+    out->camera_pitch = pitch;
+  }
   out->capture.reset();
   if (in.has_capture()) {
     const v1::CaptureRequest& c = in.capture();
@@ -249,6 +258,8 @@ void GroupResultToProto(const GroupResult& r, v1::CaptureResult* out) {
   out->set_min_overlap_fraction(r.min_overlap_fraction);
   out->set_newly_covered_m2(r.newly_covered_m2);
   for (int id : r.drone_ids) out->add_drone_ids(id);
+  for (const geo::Vec3& c : r.partition) Vec3ToProto(c, out->add_partition());
+  out->set_object_id(r.object_id);
 }
 
 void ObservationToProto(const ObservationView& in, v1::Observation* out) {
