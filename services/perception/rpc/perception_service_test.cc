@@ -1,0 +1,281 @@
+// The perception service over gRPC against an in-process world that serves
+// synthetic depth frames through the real WorldDrive.GetDepthFrame contract.
+#include "services/perception/rpc/perception_service.h"
+
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <map>
+#include <mutex>
+
+#include "services/common/client.h"
+#include "services/perception/core/testing/synthetic_scene.h"
+#include "services/perception/rpc/convert.h"
+#include "services/perception/rpc/world_frame_source.h"
+#include "simcov/v1/world.grpc.pb.h"
+
+namespace simcov::perception {
+namespace {
+
+// Serves stored frames by (drone, tick); tick 0 is the latest.
+class FakeWorld final : public v1::WorldDrive::Service {
+ public:
+  void Add(uint32_t drone, uint64_t tick, DepthFrame frame) {
+    frame.drone_id = static_cast<int32_t>(drone);
+    frame.tick = static_cast<int64_t>(tick);
+    std::lock_guard<std::mutex> lock(mu_);
+    frames_[{drone, tick}] = FrameToProto(frame);
+  }
+  grpc::Status GetDepthFrame(grpc::ServerContext*,
+                             const v1::DepthFrameRequest* request,
+                             v1::DepthFrame* reply) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = frames_.end();
+    if (request->tick() == 0) {
+      for (auto f = frames_.begin(); f != frames_.end(); ++f) {
+        if (f->first.first == request->drone_id()) it = f;
+      }
+    } else {
+      it = frames_.find({request->drone_id(), request->tick()});
+    }
+    if (it == frames_.end()) {
+      return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                          "no frame of drone " +
+                              std::to_string(request->drone_id()) +
+                              " at tick " + std::to_string(request->tick()));
+    }
+    *reply = it->second;
+    return grpc::Status::OK;
+  }
+
+ private:
+  std::mutex mu_;
+  std::map<std::pair<uint32_t, uint64_t>, v1::DepthFrame> frames_;
+};
+
+std::unique_ptr<grpc::Server> Serve(grpc::Service* service,
+                                    std::string* address) {
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
+                           &port);
+  builder.RegisterService(service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  *address = "127.0.0.1:" + std::to_string(port);
+  return server;
+}
+
+const testing::Prism kLShape{
+    {{0, 0}, {20, 0}, {20, 8}, {8, 8}, {8, 18}, {0, 18}}, 15};
+
+class PerceptionServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    world_server_ = Serve(&world_, &world_address_);
+    auto frames = std::make_shared<WorldFrameSource>(
+        rpc::MakeChannel(world_address_), std::chrono::milliseconds(2000));
+    service_ = std::make_unique<PerceptionServiceImpl>(Config{}, frames);
+    std::string address;
+    server_ = Serve(service_.get(), &address);
+    stub_ = v1::Perception::NewStub(rpc::MakeChannel(address));
+  }
+  void TearDown() override {
+    server_->Shutdown();
+    world_server_->Shutdown();
+  }
+
+  grpc::Status Perceive(const v1::PerceiveRequest& request,
+                        v1::PerceiveReply* reply) {
+    grpc::ClientContext context;
+    rpc::SetDeadline(context, std::chrono::seconds(10));
+    return stub_->Perceive(&context, request, reply);
+  }
+  grpc::Status Abstract(const v1::AbstractRequest& request,
+                        v1::AbstractReply* reply) {
+    grpc::ClientContext context;
+    rpc::SetDeadline(context, std::chrono::seconds(30));
+    return stub_->Abstract(&context, request, reply);
+  }
+
+  // Renders the loop around `kLShape` and an ascent for drone 1 from tick
+  // 100 on; returns the loop's and the ascent's ticks.
+  void AddLoopFrames(std::vector<uint64_t>* loop_ticks,
+                     std::vector<uint64_t>* ascent_ticks) {
+    const testing::Scene scene{{kLShape}};
+    std::vector<double> yaws;
+    const std::vector<Vec3> loop =
+        testing::LoopViewpoints(kLShape, 6, 8, 2.0, &yaws);
+    uint64_t tick = 100;
+    for (size_t i = 0; i < loop.size(); ++i, ++tick) {
+      world_.Add(1, tick, testing::Render(scene, {loop[i], yaws[i], 0}, {}));
+      loop_ticks->push_back(tick);
+    }
+    for (double z = 8; z <= 18; z += 1, ++tick) {
+      Vec3 p = loop[0];
+      p.z() = z;
+      world_.Add(1, tick, testing::Render(scene, {p, yaws[0], 0}, {}));
+      ascent_ticks->push_back(tick);
+    }
+  }
+
+  FakeWorld world_;
+  std::string world_address_;
+  std::unique_ptr<grpc::Server> world_server_;
+  std::unique_ptr<PerceptionServiceImpl> service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<v1::Perception::Stub> stub_;
+};
+
+TEST_F(PerceptionServiceTest, PerceiveFetchesTheFrameFromTheWorld) {
+  const testing::Scene scene{
+      {{geo::BoxFootprint({20, 0}, {4, 6}, 0), 10},
+       {geo::BoxFootprint({12, 8}, {2, 2}, 0), 4, PixelClass::kObstacle}}};
+  world_.Add(2, 7, testing::Render(scene, {Vec3(0, 0, 2), 0, 0}, {}));
+  v1::PerceiveRequest request;
+  request.set_drone_id(2);
+  request.set_tick(7);
+  request.set_max_points_per_detection(50);
+  v1::PerceiveReply reply;
+  ASSERT_TRUE(Perceive(request, &reply).ok());
+  EXPECT_EQ(reply.drone_id(), 2u);
+  EXPECT_EQ(reply.tick(), 7u);
+  EXPECT_EQ(reply.width(), 160u);
+  ASSERT_EQ(reply.detections_size(), 2);
+  // Nearest first: the obstacle at 11 m, then the object's face at 18 m.
+  EXPECT_EQ(reply.detections(0).detection_class(),
+            v1::DETECTION_CLASS_OBSTACLE);
+  EXPECT_EQ(reply.detections(0).points_size(), 0);
+  const v1::Detection& object = reply.detections(1);
+  EXPECT_EQ(object.detection_class(), v1::DETECTION_CLASS_OBJECT);
+  EXPECT_NEAR(object.face_position().x(), 18, 0.1);
+  EXPECT_NEAR(object.bearing(), 0, 0.01);
+  EXPECT_EQ(object.points_size(), 50);
+  for (const v1::Vec3& p : object.points()) EXPECT_NEAR(p.x(), 18, 0.05);
+  EXPECT_GT(reply.ground_px(), 0u);
+  // The object stands in the corridor ahead.
+  EXPECT_FALSE(reply.corridor_clear());
+  EXPECT_NEAR(reply.free_distance_ahead_m(), 18, 0.05);
+
+  // Tick 0 is the latest frame.
+  world_.Add(2, 9,
+             testing::Render(testing::Scene{}, {Vec3(0, 0, 2), 0, 0}, {}));
+  request.set_tick(0);
+  reply.Clear();
+  ASSERT_TRUE(Perceive(request, &reply).ok());
+  EXPECT_EQ(reply.tick(), 9u);
+  EXPECT_EQ(reply.detections_size(), 0);
+}
+
+TEST_F(PerceptionServiceTest,
+       BadPerceiveRequestsFailAndTheServiceKeepsRunning) {
+  v1::PerceiveRequest request;
+  v1::PerceiveReply reply;
+  grpc::Status s = Perceive(request, &reply);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("drone_id"), std::string::npos);
+
+  request.set_drone_id(42);
+  s = Perceive(request, &reply);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_NE(s.error_message().find("drone 42"), std::string::npos);
+
+  request.set_drone_id(1);
+  request.set_max_points_per_detection(1000000);
+  EXPECT_EQ(Perceive(request, &reply).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+
+  // A malformed frame from the world is named, not crashed on.
+  DepthFrame broken =
+      testing::Render(testing::Scene{}, {Vec3(0, 0, 2), 0, 0}, {});
+  broken.pixel_class.resize(10);
+  world_.Add(1, 3, broken);
+  request.set_max_points_per_detection(0);
+  request.set_tick(3);
+  s = Perceive(request, &reply);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("pixel_class"), std::string::npos);
+
+  world_.Add(1, 4,
+             testing::Render(testing::Scene{}, {Vec3(0, 0, 2), 0, 0}, {}));
+  request.set_tick(4);
+  EXPECT_TRUE(Perceive(request, &reply).ok());
+}
+
+TEST_F(PerceptionServiceTest, WorldDownIsUnavailable) {
+  world_server_->Shutdown();
+  world_server_->Wait();
+  v1::PerceiveRequest request;
+  request.set_drone_id(1);
+  v1::PerceiveReply reply;
+  EXPECT_EQ(Perceive(request, &reply).error_code(),
+            grpc::StatusCode::UNAVAILABLE);
+}
+
+TEST_F(PerceptionServiceTest, AbstractFromFramesFetchedByTick) {
+  std::vector<uint64_t> loop_ticks, ascent_ticks;
+  AddLoopFrames(&loop_ticks, &ascent_ticks);
+  v1::AbstractRequest request;
+  request.set_drone_id(1);
+  for (uint64_t t : loop_ticks) request.add_loop_ticks(t);
+  for (uint64_t t : ascent_ticks) request.add_ascent_ticks(t);
+  v1::AbstractReply reply;
+  const grpc::Status s = Abstract(request, &reply);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  ASSERT_EQ(reply.model().footprint_size(), 6);
+  EXPECT_NEAR(reply.model().height(), 15, 0.5);
+  ASSERT_EQ(reply.model().walls_size(), 6);
+  ASSERT_EQ(reply.walls_size(), 6);
+  EXPECT_NEAR(std::abs(reply.loop_winding()), 2 * M_PI, 0.2);
+  for (int i = 0; i < 6; ++i) {
+    double best = 1e9;
+    for (const Vec2& t : kLShape.footprint) {
+      best = std::min(best, (Vec2(reply.model().footprint(i).x(),
+                                  reply.model().footprint(i).y()) -
+                             t)
+                                .norm());
+    }
+    EXPECT_LE(best, 0.5) << "vertex " << i;
+    const v1::Wall& w = reply.model().walls(i);
+    EXPECT_NEAR(w.height(), reply.model().height(), 1e-9);
+    EXPECT_NEAR(std::hypot(w.normal().x(), w.normal().y()), 1, 1e-9);
+  }
+}
+
+TEST_F(PerceptionServiceTest, AbstractFromPointsAndItsErrors) {
+  const std::vector<Vec3> points = testing::SampleWalls(kLShape, {});
+  v1::AbstractRequest request;
+  for (const Vec3& p : points) ToProto(p, request.add_wall_points());
+  v1::AbstractReply reply;
+  ASSERT_TRUE(Abstract(request, &reply).ok());
+  EXPECT_EQ(reply.model().footprint_size(), 6);
+  EXPECT_NEAR(reply.simplify_tolerance_m(), 0.5, 1e-12);
+
+  v1::AbstractRequest empty;
+  grpc::Status s = Abstract(empty, &reply);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("wall_points"), std::string::npos);
+
+  v1::AbstractRequest nan = request;
+  nan.mutable_wall_points(3)->set_z(std::nan(""));
+  s = Abstract(nan, &reply);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("wall_points[3]"), std::string::npos);
+
+  v1::AbstractRequest half;
+  for (const Vec3& p : points) {
+    if (p.x() < 10) ToProto(p, half.add_wall_points());
+  }
+  s = Abstract(half, &reply);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
+      << s.error_message();
+
+  v1::AbstractRequest ticks;
+  ticks.add_loop_ticks(5);
+  EXPECT_EQ(Abstract(ticks, &reply).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);  // no drone_id
+  ticks.set_drone_id(1);
+  EXPECT_EQ(Abstract(ticks, &reply).error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+}  // namespace
+}  // namespace simcov::perception
