@@ -4,6 +4,7 @@
 #include <random>
 #include <set>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "nlohmann/json.hpp"
@@ -47,6 +48,20 @@ absl::Status CheckDrone(const std::string& field, int drone_id, int drones) {
   if (drone_id >= 1 && drone_id <= drones) return absl::OkStatus();
   return absl::InvalidArgumentError(absl::StrCat(
       field, " must be a drone id in 1..", drones, ", got ", drone_id));
+}
+
+// Object ids are the scenario's names ("block-1"): non-empty text that
+// PostgreSQL can hold (no NUL byte).
+absl::Status CheckObjectId(const std::string& field, const std::string& id) {
+  if (id.empty()) {
+    return absl::InvalidArgumentError(field + " must not be empty");
+  }
+  if (id.find('\0') != std::string::npos) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, " must not contain a NUL byte, got '",
+                     absl::CHexEscape(id), "'"));
+  }
+  return absl::OkStatus();
 }
 
 bool IsUuid(absl::string_view s) {
@@ -149,13 +164,14 @@ absl::Status Validate(const MissionRecord& r) {
                      r.collisions, " and ", r.separation_violations));
   }
 
-  std::set<int> object_ids;
+  std::set<std::string> object_ids;
   for (size_t i = 0; i < r.objects.size(); ++i) {
     const ObjectTimes& o = r.objects[i];
     const std::string f = absl::StrCat("objects[", i, "]");
+    if (auto s = CheckObjectId(f + ".id", o.id); !s.ok()) return s;
     if (!object_ids.insert(o.id).second) {
       return absl::InvalidArgumentError(
-          absl::StrCat(f, ".id ", o.id, " appears twice"));
+          absl::StrCat(f, ".id '", o.id, "' appears twice"));
     }
     for (const auto& [name, value] :
          {std::pair{"detected_at_s", o.detected_at_s},
@@ -232,6 +248,9 @@ absl::Status Validate(const MissionRecord& r) {
     const std::string f = absl::StrCat("captures[", i, "]");
     if (c.drone_ids.empty()) {
       return absl::InvalidArgumentError(f + ".drone_ids must not be empty");
+    }
+    if (auto s = CheckObjectId(f + ".object_id", c.object_id); !s.ok()) {
+      return s;
     }
     for (size_t j = 0; j < c.drone_ids.size(); ++j) {
       if (auto s = CheckDrone(absl::StrCat(f, ".drone_ids[", j, "]"),

@@ -49,7 +49,7 @@ absl::StatusOr<MissionStatus> ParseMissionStatus(absl::string_view name);
 // Per-object milestones, simulated seconds since the mission start; unset
 // while the milestone was not reached.
 struct ObjectTimes {
-  int id = 0;                           // object id as the world numbers it
+  std::string id;  // object id as the scenario names it ("block-1"); non-empty
   std::optional<double> detected_at_s;  // first detection by any drone
   std::optional<double> ready_at_s;     // constellations computed
   std::optional<double> covered_at_s;   // last partition captured
@@ -92,7 +92,7 @@ struct RoleInterval {
 struct Capture {
   int64_t group_id = 0;        // capture group as the agents number it
   std::vector<int> drone_ids;  // the k drones of the team
-  int object_id = 0;           // object whose surface was captured
+  std::string object_id;       // scenario id of the object captured
   // Corners of the covered partition P, metres, in the order of Sec. 4.3:
   // [x,y,z], [x+L,y,z], [x+L,y,z+H], [x,y,z+H].
   std::array<std::array<double, 3>, 4> partition_corners_m{};

@@ -343,7 +343,7 @@ absl::StatusOr<MissionRecord> FromJson(const json& j) {
   m.mean_delta_px_per_m = r.OptionalDouble("mean_delta_px_per_m");
   m.objects = ReadList<ObjectTimes>(r, "objects", true, &status, [](Reader& o) {
     ObjectTimes t;
-    t.id = o.Int32("id");
+    t.id = o.String("id");
     t.detected_at_s = o.OptionalDouble("detected_at_s");
     t.ready_at_s = o.OptionalDouble("ready_at_s");
     t.covered_at_s = o.OptionalDouble("covered_at_s");
@@ -413,7 +413,7 @@ absl::StatusOr<MissionRecord> FromJson(const json& j) {
         c.drone_ids.push_back(id.get<int>());
       }
     }
-    c.object_id = cr.Int32("object_id");
+    c.object_id = cr.String("object_id");
     if (const json* corners = cr.Array("partition_corners_m", true);
         corners != nullptr) {
       bool ok = corners->size() == 4;

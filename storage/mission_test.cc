@@ -57,6 +57,16 @@ TEST(MissionValidate, ErrorsNameFieldAndValue) {
        }},
       {"objects[1].covered_at_s must be >= 0, got -2",
        [](MissionRecord& r) { r.objects[1].covered_at_s = -2; }},
+      {"objects[0].id must not be empty",
+       [](MissionRecord& r) { r.objects[0].id.clear(); }},
+      {"objects[2].id 'block-1' appears twice",
+       [](MissionRecord& r) { r.objects[2].id = "block-1"; }},
+      {"captures[1].object_id must not be empty",
+       [](MissionRecord& r) { r.captures[1].object_id.clear(); }},
+      {"captures[4].object_id must not contain a NUL byte, got 'a\\x00z'",
+       [](MissionRecord& r) {
+         r.captures[4].object_id = std::string("a\0z", 3);
+       }},
       {"drone_stats[0].id must be a drone id in 1..8, got 9",
        [](MissionRecord& r) { r.drone_stats[0].id = 9; }},
       {"role_intervals[3].end_s must be >= start_s",

@@ -705,7 +705,8 @@ absl::StatusOr<SaveResult> PgStore::SaveInTransaction(const MissionRecord& r) {
     Params op;
     op.Add(mission_id)
         .Add(ArrayLiteral(
-            r.objects, [](const ObjectTimes& o) { return absl::StrCat(o.id); }))
+            r.objects,
+            [](const ObjectTimes& o) { return QuotedElement(o.id); }))
         .Add(ArrayLiteral(r.objects,
                           [](const ObjectTimes& o) {
                             return NullableDouble(o.detected_at_s);
@@ -721,7 +722,7 @@ absl::StatusOr<SaveResult> PgStore::SaveInTransaction(const MissionRecord& r) {
             "INSERT INTO mission_objects (mission_id, ord, object_id, "
             "detected_at_s, ready_at_s, covered_at_s) "
             "SELECT $1::bigint, u.ord - 1, u.object_id, u.d, u.r, u.c FROM "
-            "unnest($2::integer[], $3::float8[], $4::float8[], $5::float8[]) "
+            "unnest($2::text[], $3::float8[], $4::float8[], $5::float8[]) "
             "WITH ORDINALITY AS u(object_id, d, r, c, ord)",
             op, "storing the objects");
         !s.ok()) {
@@ -834,7 +835,7 @@ absl::StatusOr<SaveResult> PgStore::SaveInTransaction(const MissionRecord& r) {
                           }))
         .Add(ArrayLiteral(
             r.captures,
-            [](const Capture& c) { return absl::StrCat(c.object_id); }))
+            [](const Capture& c) { return QuotedElement(c.object_id); }))
         .Add(ArrayLiteral(r.captures,
                           [](const Capture& c) {
                             std::vector<double> flat;
@@ -858,7 +859,7 @@ absl::StatusOr<SaveResult> PgStore::SaveInTransaction(const MissionRecord& r) {
             "object_id, partition_corners_m, tick, valid, reason) "
             "SELECT $1::bigint, u.ord - 1, u.g, u.d::integer[], u.o, "
             "u.p::float8[], u.t, u.v, u.r FROM unnest($2::bigint[], "
-            "$3::text[], $4::integer[], $5::text[], $6::bigint[], "
+            "$3::text[], $4::text[], $5::text[], $6::bigint[], "
             "$7::boolean[], $8::text[]) "
             "WITH ORDINALITY AS u(g, d, o, p, t, v, r, ord)",
             cp, "storing the captures");
@@ -995,7 +996,7 @@ absl::StatusOr<MissionRecord> PgStore::ReadMission(int64_t id) {
           "mission_objects",
           [&](RowReader& r) {
             ObjectTimes o;
-            o.id = r.Integer<int>(0);
+            o.id = r.Text(0);
             o.detected_at_s = r.OptionalDouble(1);
             o.ready_at_s = r.OptionalDouble(2);
             o.covered_at_s = r.OptionalDouble(3);
@@ -1061,7 +1062,7 @@ absl::StatusOr<MissionRecord> PgStore::ReadMission(int64_t id) {
             Capture c;
             c.group_id = r.Integer<int64_t>(0);
             c.drone_ids = r.IntArray(1);
-            c.object_id = r.Integer<int>(2);
+            c.object_id = r.Text(2);
             const std::vector<double> flat = r.DoubleArray(3);
             if (flat.size() != 12) {
               r.Bad(3, r.Raw(3), "expected 12 numbers (4 corners x 3)");

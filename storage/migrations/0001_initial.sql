@@ -54,7 +54,7 @@ CREATE INDEX missions_study_idx
 CREATE TABLE mission_objects (
   mission_id    bigint NOT NULL REFERENCES missions (id) ON DELETE CASCADE,
   ord           integer NOT NULL,
-  object_id     integer NOT NULL,
+  object_id     text NOT NULL CHECK (object_id <> ''),
   detected_at_s double precision,
   ready_at_s    double precision,
   covered_at_s  double precision,
@@ -107,7 +107,7 @@ CREATE TABLE captures (
   ord                 integer NOT NULL,
   group_id            bigint NOT NULL,
   drone_ids           integer[] NOT NULL CHECK (cardinality(drone_ids) >= 1),
-  object_id           integer NOT NULL,
+  object_id           text NOT NULL CHECK (object_id <> ''),
   partition_corners_m double precision[] NOT NULL
                         CHECK (cardinality(partition_corners_m) = 12),
   tick                bigint NOT NULL CHECK (tick >= 0),

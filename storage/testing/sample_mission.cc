@@ -10,6 +10,16 @@
 #include "nlohmann/json.hpp"
 
 namespace simcov::storage::testing {
+namespace {
+
+// Scenario-style object names; the third one holds the characters that need
+// quoting in a PostgreSQL array literal and non-ASCII text.
+std::string ObjectName(int index) {
+  if (index == 3) return "hall \"north\", {\\ø}";
+  return absl::StrCat("block-", index);
+}
+
+}  // namespace
 
 MissionRecord MakeSampleMission(uint64_t seed, const SampleShape& shape) {
   std::mt19937_64 rng(seed * 0x9e3779b97f4a7c15ull + 1);
@@ -55,7 +65,7 @@ MissionRecord MakeSampleMission(uint64_t seed, const SampleShape& shape) {
 
   for (int o = 1; o <= shape.objects; ++o) {
     ObjectTimes t;
-    t.id = o;
+    t.id = ObjectName(o);
     t.detected_at_s = uniform(5, r.mission_time_s / 2);
     t.ready_at_s = *t.detected_at_s + uniform(10, 40);
     if (r.completed || o % 2 == 0) {
@@ -110,7 +120,7 @@ MissionRecord MakeSampleMission(uint64_t seed, const SampleShape& shape) {
     for (int j = 0; j < shape.k; ++j) {
       cap.drone_ids.push_back((c + j) % shape.drones + 1);
     }
-    cap.object_id = c % shape.objects + 1;
+    cap.object_id = ObjectName(c % shape.objects + 1);
     const double x = uniform(-100, 100), y = uniform(-100, 100);
     const double z = uniform(0, 10), length = uniform(4, 12),
                  height = uniform(3, 8);
