@@ -1,0 +1,412 @@
+#include "services/dashboard/core/api.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "storage/mission_json.h"
+#include "storage/testing/sample_mission.h"
+
+namespace simcov::dashboard {
+namespace {
+
+using nlohmann::json;
+using storage::MissionRecord;
+
+// An in-memory store over sample records; `down` makes every call fail the
+// way PgStore does when PostgreSQL is unreachable.
+class FakeStore final : public storage::Store {
+ public:
+  struct State {
+    std::mutex mutex;
+    std::vector<MissionRecord> missions;  // ids 1..n
+    bool down = false;
+    std::optional<storage::MissionFilter> last_filter;
+  };
+  explicit FakeStore(std::shared_ptr<State> state) : state_(std::move(state)) {}
+
+  absl::Status Migrate() override { return absl::OkStatus(); }
+  absl::StatusOr<storage::SaveResult> SaveMission(
+      const MissionRecord&) override {
+    return absl::PermissionDeniedError("read-only");
+  }
+  absl::StatusOr<MissionRecord> GetMission(int64_t id) override {
+    std::lock_guard lock(state_->mutex);
+    if (state_->down) return Down();
+    if (id < 1 || id > static_cast<int64_t>(state_->missions.size())) {
+      return absl::NotFoundError("no mission");
+    }
+    return state_->missions[id - 1];
+  }
+  absl::StatusOr<storage::MissionPage> ListMissions(
+      const storage::MissionFilter& f) override {
+    std::lock_guard lock(state_->mutex);
+    if (state_->down) return Down();
+    state_->last_filter = f;
+    storage::MissionPage page;
+    for (auto it = state_->missions.rbegin(); it != state_->missions.rend();
+         ++it) {
+      const MissionRecord& r = *it;
+      if ((f.scenario && r.scenario != *f.scenario) ||
+          (f.variant && r.variant != *f.variant) || (f.k && r.k != *f.k) ||
+          (f.drones && r.drones != *f.drones) ||
+          (f.study && r.study != *f.study)) {
+        continue;
+      }
+      ++page.total;
+      if (page.total <= f.offset ||
+          static_cast<int>(page.missions.size()) >= f.limit) {
+        continue;
+      }
+      storage::MissionSummary s;
+      s.id = r.id;
+      s.uid = r.uid;
+      s.scenario = r.scenario;
+      s.variant = r.variant;
+      s.k = r.k;
+      s.drones = r.drones;
+      s.seed = r.seed;
+      s.mission_time_s = r.mission_time_s;
+      s.study = r.study;
+      page.missions.push_back(s);
+    }
+    return page;
+  }
+  absl::StatusOr<std::vector<storage::StudyInfo>> ListStudies() override {
+    std::lock_guard lock(state_->mutex);
+    if (state_->down) return Down();
+    return std::vector<storage::StudyInfo>{{"paper", {}, 3, 2}};
+  }
+  absl::StatusOr<storage::StudySummary> SummariseStudy(
+      const std::string& name) override {
+    std::lock_guard lock(state_->mutex);
+    if (state_->down) return Down();
+    if (name != "paper") return absl::NotFoundError("no study");
+    storage::StudySummary s;
+    s.name = name;
+    storage::StudyCell cell;
+    cell.scenario = "A";
+    cell.variant = storage::Variant::kSB;
+    cell.k = 2;
+    cell.drones = 4;
+    cell.runs = 3;
+    cell.completed = 2;
+    cell.mission_time_s = {2, 410.5, 12.25};
+    cell.mean_delta_px_per_m = {2, 300, 4};
+    s.cells.push_back(cell);
+    s.delta_by_variant.push_back({storage::Variant::kSB, {2, 300, 4}});
+    return s;
+  }
+  absl::StatusOr<bool> HasRun(const std::string&,
+                              const storage::RunKey&) override {
+    return false;
+  }
+
+ private:
+  static absl::Status Down() {
+    return absl::UnavailableError(
+        "cannot connect to PostgreSQL at host=/nowhere");
+  }
+  std::shared_ptr<State> state_;
+};
+
+class ApiTest : public ::testing::Test {
+ protected:
+  ApiTest()
+      : state_(std::make_shared<FakeStore::State>()),
+        pool_(
+            [this]() -> absl::StatusOr<std::unique_ptr<storage::Store>> {
+              if (refuse_connections_) {
+                return absl::UnavailableError("connection refused");
+              }
+              return std::make_unique<FakeStore>(state_);
+            },
+            2),
+        api_(pool_) {
+    storage::testing::SampleShape shape;
+    shape.drones = 3;
+    shape.duration_s = 60;
+    for (uint64_t seed = 1; seed <= 5; ++seed) {
+      MissionRecord r = storage::testing::MakeSampleMission(seed, shape);
+      r.id = static_cast<int64_t>(seed);
+      state_->missions.push_back(r);
+    }
+  }
+
+  ApiResponse Get(const std::string& path, QueryParams params = {}) {
+    return api_.Get(path, params);
+  }
+
+  std::shared_ptr<FakeStore::State> state_;
+  bool refuse_connections_ = false;
+  StorePool pool_;
+  Api api_;
+};
+
+TEST_F(ApiTest, ListsMissionsNewestFirstWithTotal) {
+  ApiResponse r = Get("/api/missions");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(r.body["total"], 5);
+  EXPECT_EQ(r.body["offset"], 0);
+  EXPECT_EQ(r.body["limit"], 50);
+  ASSERT_EQ(r.body["missions"].size(), 5u);
+  EXPECT_EQ(r.body["missions"][0]["id"], 5);
+  EXPECT_EQ(r.body["missions"][0]["variant"], "OB");  // seed 5 % 4 = 1
+  EXPECT_EQ(r.body["missions"][0]["uid"], state_->missions[4].uid);
+}
+
+TEST_F(ApiTest, PassesEveryFilterToTheStore) {
+  ApiResponse r = Get("/api/missions", {{"scenario", "B"},
+                                        {"variant", "SB"},
+                                        {"k", "2"},
+                                        {"drones", "3"},
+                                        {"study", "paper"},
+                                        {"since", "2026-12-01"},
+                                        {"limit", "7"},
+                                        {"offset", "14"}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  ASSERT_TRUE(state_->last_filter.has_value());
+  const storage::MissionFilter& f = *state_->last_filter;
+  EXPECT_EQ(f.scenario, "B");
+  EXPECT_EQ(f.variant, storage::Variant::kSB);
+  EXPECT_EQ(f.k, 2);
+  EXPECT_EQ(f.drones, 3);
+  EXPECT_EQ(f.study, "paper");
+  ASSERT_TRUE(f.since.has_value());
+  EXPECT_EQ(storage::FormatTimestamp(*f.since), "2026-12-01T00:00:00.000000Z");
+  EXPECT_EQ(f.limit, 7);
+  EXPECT_EQ(f.offset, 14);
+  EXPECT_EQ(r.body["limit"], 7);
+  EXPECT_EQ(r.body["offset"], 14);
+}
+
+TEST_F(ApiTest, FilterNarrowsAndPages) {
+  ApiResponse r = Get("/api/missions", {{"scenario", "A"}});  // even seeds
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.body["total"], 2);
+  ASSERT_EQ(r.body["missions"].size(), 2u);
+  EXPECT_EQ(r.body["missions"][0]["id"], 4);
+  EXPECT_EQ(r.body["missions"][1]["id"], 2);
+  r = Get("/api/missions", {{"limit", "2"}, {"offset", "2"}});
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.body["total"], 5);
+  ASSERT_EQ(r.body["missions"].size(), 2u);
+  EXPECT_EQ(r.body["missions"][0]["id"], 3);
+}
+
+TEST_F(ApiTest, BlankParametersMeanNoFilter) {
+  ApiResponse r = Get("/api/missions", {{"scenario", ""},
+                                        {"variant", ""},
+                                        {"k", ""},
+                                        {"drones", ""},
+                                        {"study", ""},
+                                        {"limit", ""},
+                                        {"offset", ""}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(r.body["total"], 5);
+}
+
+struct BadParam {
+  std::string name, value;
+};
+
+class BadParameterTest : public ApiTest,
+                         public ::testing::WithParamInterface<BadParam> {};
+
+TEST_P(BadParameterTest, Is400NamingTheParameter) {
+  const BadParam& p = GetParam();
+  ApiResponse r = Get("/api/missions", {{p.name, p.value}});
+  EXPECT_EQ(r.status, 400) << r.body;
+  EXPECT_EQ(r.body["code"], "INVALID_ARGUMENT");
+  EXPECT_EQ(r.body["parameter"], p.name);
+  const std::string message = r.body["error"];
+  EXPECT_NE(message.find("'" + p.name + "'"), std::string::npos) << message;
+  EXPECT_FALSE(state_->last_filter.has_value()) << "the store was queried";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryParameter, BadParameterTest,
+    ::testing::Values(BadParam{"variant", "XX"}, BadParam{"variant", "ad"},
+                      BadParam{"k", "0"}, BadParam{"k", "two"},
+                      BadParam{"k", "2.5"}, BadParam{"k", " 2"},
+                      BadParam{"drones", "-1"},
+                      BadParam{"drones", "99999999999"}, BadParam{"limit", "0"},
+                      BadParam{"limit", "1001"}, BadParam{"offset", "-1"},
+                      BadParam{"offset", "1e3"}, BadParam{"since", "yesterday"},
+                      BadParam{"since", "2026-13-45"}, BadParam{"sort", "id"},
+                      BadParam{"varient", "AD"}));
+
+TEST_F(ApiTest, RepeatedParameterIs400) {
+  ApiResponse r = Get("/api/missions", {{"k", "1"}, {"k", "2"}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(r.body["parameter"], "k");
+}
+
+TEST_F(ApiTest, MissionDetailHasTheFullRecordPlusMapData) {
+  MissionRecord& stored = state_->missions[1];
+  json config = json::parse(stored.config_json);
+  config["tick_s"] = 0.5;
+  config["scene"] = {{"size_x_m", 240},
+                     {"size_y_m", 200},
+                     {"objects",
+                      {{{"id", "block-1"},
+                        {"footprint_m", {{0, 0}, {10, 0}, {10, 5}}},
+                        {"height_m", 12}}}},
+                     {"obstacles", json::array()}};
+  stored.config_json = config.dump();
+  stored.captures[0].tick = 21;  // t = 10.5 s, between samples 10 and 11
+  ApiResponse r = Get("/api/missions/2");
+  ASSERT_EQ(r.status, 200) << r.body.dump().substr(0, 300);
+
+  // Everything `missions show --json` has, unchanged.
+  json full = storage::ToJson(stored, storage::JsonDetail::kFull);
+  for (const auto& [key, value] : full.items()) {
+    if (key == "captures") continue;
+    EXPECT_EQ(r.body[key], value) << key;
+  }
+  EXPECT_EQ(r.body["scene"]["size_y_m"], 200);
+  EXPECT_EQ(r.body["scene"]["objects"][0]["id"], "block-1");
+  EXPECT_EQ(r.body["tick_s"], 0.5);
+
+  // Team positions at t = 10.5 s: halfway between the samples at 10 and 11.
+  const json& capture = r.body["captures"][0];
+  EXPECT_EQ(capture["tick"], 21);
+  ASSERT_EQ(capture["positions_at_capture"].size(),
+            stored.captures[0].drone_ids.size());
+  const json& p = capture["positions_at_capture"][0];
+  const int drone = stored.captures[0].drone_ids[0];
+  EXPECT_EQ(p["drone_id"], drone);
+  const storage::TrajectorySample *a = nullptr, *b = nullptr;
+  for (const auto& s : stored.trajectories) {
+    if (s.drone_id == drone && s.t_s == 10) a = &s;
+    if (s.drone_id == drone && s.t_s == 11) b = &s;
+  }
+  ASSERT_TRUE(a && b);
+  EXPECT_NEAR(p["x_m"].get<double>(), (a->x_m + b->x_m) / 2, 1e-9);
+  EXPECT_NEAR(p["y_m"].get<double>(), (a->y_m + b->y_m) / 2, 1e-9);
+}
+
+TEST_F(ApiTest, MissionWithoutSceneHasNullSceneAndDefaultTick) {
+  ApiResponse r = Get("/api/missions/1");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_TRUE(r.body["scene"].is_null());
+  EXPECT_EQ(r.body["tick_s"], 0.05);
+}
+
+TEST_F(ApiTest, BadMissionIdIs400AndUnknownIs404) {
+  for (const char* id : {"abc", "0", "-3", "1.5", "12x"}) {
+    ApiResponse r = Get(std::string("/api/missions/") + id);
+    EXPECT_EQ(r.status, 400) << id;
+    EXPECT_EQ(r.body["parameter"], "id") << id;
+  }
+  ApiResponse r = Get("/api/missions/999");
+  EXPECT_EQ(r.status, 404);
+  EXPECT_EQ(r.body["code"], "NOT_FOUND");
+  EXPECT_EQ(r.body["error"], "no mission 999");
+  r = Get("/api/missions/1", {{"detail", "all"}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(r.body["parameter"], "detail");
+}
+
+TEST_F(ApiTest, StudiesAndSummary) {
+  ApiResponse r = Get("/api/studies");
+  ASSERT_EQ(r.status, 200);
+  ASSERT_EQ(r.body["studies"].size(), 1u);
+  EXPECT_EQ(r.body["studies"][0]["name"], "paper");
+  EXPECT_EQ(r.body["studies"][0]["missions"], 3);
+  EXPECT_EQ(r.body["studies"][0]["completed"], 2);
+
+  r = Get("/api/studies/paper/summary");
+  ASSERT_EQ(r.status, 200);
+  const json& cell = r.body["cells"][0];
+  EXPECT_EQ(cell["variant"], "SB");
+  EXPECT_EQ(cell["k"], 2);
+  EXPECT_EQ(cell["drones"], 4);
+  EXPECT_EQ(cell["runs"], 3);
+  EXPECT_EQ(cell["mission_time_s"]["mean"], 410.5);
+  EXPECT_EQ(cell["mission_time_s"]["stddev"], 12.25);
+  EXPECT_EQ(cell["mission_time_s"]["n"], 2);
+  EXPECT_EQ(r.body["delta_by_variant"][0]["variant"], "SB");
+  EXPECT_EQ(r.body["delta_by_variant"][0]["mean_delta_px_per_m"]["mean"], 300);
+
+  r = Get("/api/studies/nope/summary");
+  EXPECT_EQ(r.status, 404);
+  EXPECT_EQ(r.body["error"], "no study 'nope'");
+  r = Get("/api/studies", {{"limit", "3"}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(r.body["parameter"], "limit");
+}
+
+TEST_F(ApiTest, UnknownPathIs404) {
+  for (const char* path :
+       {"/api/mission", "/api/studies/x", "/api/", "/api/studies//summary"}) {
+    EXPECT_EQ(Get(path).status, 404) << path;
+  }
+}
+
+TEST_F(ApiTest, DatabaseDownIs503ForEveryEndpointAndRecovers) {
+  state_->down = true;
+  for (const char* path : {"/api/missions", "/api/missions/1", "/api/studies",
+                           "/api/studies/paper/summary"}) {
+    ApiResponse r = Get(path);
+    EXPECT_EQ(r.status, 503) << path;
+    EXPECT_EQ(r.body["code"], "UNAVAILABLE") << path;
+  }
+  ApiResponse health = Get("/healthz");
+  EXPECT_EQ(health.status, 200);
+  EXPECT_EQ(health.body["database"], "down");
+  // Parameters are still checked first.
+  EXPECT_EQ(Get("/api/missions", {{"k", "x"}}).status, 400);
+
+  state_->down = false;
+  EXPECT_EQ(Get("/api/missions").status, 200);
+  EXPECT_EQ(Get("/healthz").body["database"], "up");
+}
+
+TEST_F(ApiTest, CannotConnectIs503ThenConnectsOnTheNextRequest) {
+  refuse_connections_ = true;
+  ApiResponse r = Get("/api/missions");
+  EXPECT_EQ(r.status, 503);
+  EXPECT_EQ(r.body["error"], "connection refused");
+  EXPECT_EQ(pool_.open_connections(), 0);
+  refuse_connections_ = false;
+  EXPECT_EQ(Get("/api/missions").status, 200);
+  EXPECT_EQ(pool_.open_connections(), 1);
+}
+
+TEST(InterpolatePositionTest, LinearBetweenSamplesClampedAtEnds) {
+  std::vector<storage::TrajectorySample> samples = {{1, 0, 0, 0, 10, 3.0},
+                                                    {2, 0, 50, 50, 0, 0},
+                                                    {1, 2, 4, -2, 20, -3.0},
+                                                    {1, 4, 4, -2, 20, 0}};
+  auto p = InterpolatePosition(samples, 1, 0.5);
+  ASSERT_TRUE(p);
+  EXPECT_DOUBLE_EQ(p->x_m, 1);
+  EXPECT_DOUBLE_EQ(p->y_m, -0.5);
+  EXPECT_DOUBLE_EQ(p->z_m, 12.5);
+  // Yaw from 3.0 to -3.0 rad goes the short way, through pi.
+  EXPECT_GT(std::abs(p->yaw_rad), 3.0);
+  p = InterpolatePosition(samples, 1, -1);
+  EXPECT_DOUBLE_EQ(p->x_m, 0);
+  p = InterpolatePosition(samples, 1, 100);
+  EXPECT_DOUBLE_EQ(p->x_m, 4);
+  p = InterpolatePosition(samples, 1, 2);
+  EXPECT_DOUBLE_EQ(p->z_m, 20);
+  EXPECT_FALSE(InterpolatePosition(samples, 3, 1));
+}
+
+TEST(HttpStatusForTest, MapsStoreErrors) {
+  EXPECT_EQ(HttpStatusFor(absl::OkStatus()), 200);
+  EXPECT_EQ(HttpStatusFor(absl::InvalidArgumentError("")), 400);
+  EXPECT_EQ(HttpStatusFor(absl::NotFoundError("")), 404);
+  EXPECT_EQ(HttpStatusFor(absl::UnavailableError("")), 503);
+  EXPECT_EQ(HttpStatusFor(absl::FailedPreconditionError("")), 503);
+  EXPECT_EQ(HttpStatusFor(absl::DataLossError("")), 500);
+}
+
+}  // namespace
+}  // namespace simcov::dashboard

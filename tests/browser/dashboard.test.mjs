@@ -1,0 +1,152 @@
+// The dashboard in a real browser (Debian's headless Chromium driven by
+// playwright-core): the table lists the stored missions, a filter narrows
+// them, sorting and paging work, a mission view draws the map with one path
+// per drone, the coverage timeline and the role bars, and a study view draws
+// its charts. Screenshots go to the directory in $SCREENSHOT_DIR (default
+// the current one).
+//
+//   DASHBOARD_URL=http://127.0.0.1:8080 EXPECT_MISSIONS=12 \
+//     node tests/browser/dashboard.test.mjs
+import assert from "node:assert/strict";
+import { mkdtempSync, rmSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+import { chromium } from "playwright-core";
+
+const url = process.env.DASHBOARD_URL;
+const expected = Number(process.env.EXPECT_MISSIONS || "0");
+const shots = process.env.SCREENSHOT_DIR || ".";
+const executablePath = process.env.CHROMIUM || "/usr/bin/chromium";
+if (!url) {
+  console.error("DASHBOARD_URL must name the dashboard, e.g. http://127.0.0.1:8080");
+  process.exit(2);
+}
+
+const profile = mkdtempSync(join(tmpdir(), "simcov-chromium-"));
+// A fresh profile directory (playwright passes it as --user-data-dir).
+const browser = await chromium.launchPersistentContext(profile, {
+  executablePath,
+  headless: true,
+  viewport: { width: 1400, height: 1300 },
+  args: [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync", "--no-first-run",
+  ],
+});
+const failures = [];
+let step = "start";
+try {
+  const page = await browser.newPage();
+  const pageErrors = [];
+  page.on("pageerror", (e) => pageErrors.push(String(e)));
+  page.on("console", (m) => { if (m.type() === "error") pageErrors.push(m.text()); });
+  const rows = () => page.locator("#missions-table tbody tr.mission-row");
+  const columnTexts = async (index) =>
+    page.$$eval(`#missions-table tbody tr.mission-row td:nth-child(${index})`,
+      (tds) => tds.map((td) => td.textContent));
+
+  step = "the table lists every stored mission";
+  await page.goto(`${url}/`);
+  await page.waitForSelector("#missions-table tbody tr.mission-row");
+  const total = await rows().count();
+  if (expected) assert.equal(total, expected, "rows in the table");
+  assert.match(await page.textContent("#missions-count"), new RegExp(`of ${total} matching`));
+  const ids = (await columnTexts(1)).map(Number);
+  assert.deepEqual(ids, [...ids].sort((a, b) => b - a), "newest first");
+  await page.screenshot({ path: join(shots, "dashboard-missions.png"), fullPage: true });
+
+  step = "a variant filter narrows the table";
+  await page.selectOption("#filters select[name=variant]", "AD");
+  await page.click("#filters button[type=submit]");
+  await page.waitForFunction(() => location.hash.includes("variant=AD"));
+  await page.waitForFunction((n) =>
+    document.querySelectorAll("#missions-table tbody tr.mission-row").length < n, total);
+  const variants = await columnTexts(4);
+  assert.ok(variants.length >= 1 && variants.length < total, `AD rows: ${variants.length}`);
+  assert.ok(variants.every((v) => v === "AD"), `variants after filtering: ${variants}`);
+  assert.match(await page.textContent("#missions-count"), new RegExp(`of ${variants.length} matching`));
+
+  step = "clearing the filter and sorting by mission time";
+  await page.click("#filters button[type=reset]");
+  await page.waitForFunction((n) =>
+    document.querySelectorAll("#missions-table tbody tr.mission-row").length === n, total);
+  await page.click('#missions-table th[data-key="mission_time_s"]');
+  const times = (await columnTexts(9)).map(Number);
+  assert.deepEqual(times, [...times].sort((a, b) => a - b), "ascending mission time");
+  await page.click('#missions-table th[data-key="mission_time_s"]');
+  const down = (await columnTexts(9)).map(Number);
+  assert.deepEqual(down, [...times].reverse(), "descending mission time");
+
+  step = "pages";
+  await page.goto(`${url}/#/missions?limit=5`);
+  await page.waitForFunction(() =>
+    document.querySelectorAll("#missions-table tbody tr.mission-row").length === 5);
+  const firstPage = await columnTexts(1);
+  await page.click("#page-next");
+  await page.waitForFunction(() => location.hash.includes("offset=5"));
+  await page.waitForFunction((first) =>
+    document.querySelector("#missions-table tbody tr.mission-row td")?.textContent !== first, firstPage[0]);
+  const secondPage = await columnTexts(1);
+  assert.ok(secondPage.every((id) => !firstPage.includes(id)), "second page holds other missions");
+  assert.ok(Math.max(...secondPage.map(Number)) < Math.min(...firstPage.map(Number)), "older on page 2");
+
+  step = "a mission view draws the map, the timeline and the role bars";
+  await page.goto(`${url}/#/missions`);
+  await page.waitForSelector("#missions-table tbody tr.mission-row");
+  await rows().first().click();
+  await page.waitForSelector("#map path.trajectory");
+  const mission = await page.evaluate(async () => {
+    const id = location.hash.split("/").pop();
+    return (await fetch(`/api/missions/${id}`)).json();
+  });
+  const paths = await page.$$eval("#map path.trajectory", (ps) => ps.map((p) => ({
+    drone: p.getAttribute("data-drone"), stroke: p.getAttribute("stroke"), d: p.getAttribute("d"),
+  })));
+  assert.equal(paths.length, mission.drones, "one path per drone");
+  assert.equal(new Set(paths.map((p) => p.stroke)).size, mission.drones, "a colour per drone");
+  assert.ok(paths.every((p) => p.d.split("L").length > 10), "paths have their samples");
+  if (mission.scene) {
+    assert.equal(await page.locator("#map polygon.building").count(), mission.scene.objects.length,
+      "one polygon per building");
+  }
+  const validCaptures = mission.captures.filter((c) => c.valid).length;
+  assert.equal(await page.locator("#map line.capture").count(), validCaptures, "valid captures drawn");
+  assert.ok(await page.locator("#map circle.viewpoint").count() >= validCaptures, "viewpoints drawn");
+  const readyObjects = mission.objects.filter((o) => o.ready_at_s !== null).length;
+  assert.equal(await page.locator("#timeline rect.coverage-bar").count(), readyObjects,
+    "a coverage bar per ready object");
+  const roleDrones = await page.$$eval("#roles rect.role-bar", (rs) =>
+    [...new Set(rs.map((r) => r.getAttribute("data-drone")))]);
+  assert.equal(roleDrones.length, mission.drones, "role bars for every drone");
+  await page.screenshot({ path: join(shots, "dashboard-mission.png"), fullPage: true });
+
+  step = "a study view draws Fig. 6 style charts";
+  await page.goto(`${url}/#/studies`);
+  await page.waitForSelector("#studies-table tbody a");
+  await page.locator("#studies-table tbody a").first().click();
+  await page.waitForSelector("svg.study-chart rect.stat-bar");
+  const summary = await page.evaluate(async () => {
+    const name = decodeURIComponent(location.hash.split("/").pop());
+    return (await fetch(`/api/studies/${encodeURIComponent(name)}/summary`)).json();
+  });
+  const m = Number(await page.inputValue("#study-m"));
+  const cellsAtM = summary.cells.filter((c) => c.drones === m && c.mission_time_s.n > 0).length;
+  assert.equal(await page.locator("svg.study-chart rect.stat-bar").count(), cellsAtM,
+    "a bar per (scenario, variant, k) cell");
+  assert.equal(await page.locator("#delta-chart rect.stat-bar").count(),
+    summary.delta_by_variant.filter((d) => d.mean_delta_px_per_m.n > 0).length, "δ per variant");
+  await page.screenshot({ path: join(shots, "dashboard-study.png"), fullPage: true });
+
+  step = "no script errors";
+  assert.deepEqual(pageErrors, [], "errors in the page");
+} catch (e) {
+  failures.push(`${step}: ${e.message}`);
+} finally {
+  await browser.close();
+  rmSync(profile, { recursive: true, force: true });
+}
+if (failures.length) {
+  console.error(`FAILED ${failures.join("\n")}`);
+  process.exit(1);
+}
+console.log(`dashboard browser test passed; screenshots in ${shots}`);

@@ -1,0 +1,33 @@
+# Cross-component tests over real processes.
+
+# The dashboard in headless Chromium (tests/browser): a throwaway
+# PostgreSQL with sample missions, the simcov-dashboard binary, and
+# tests/browser/dashboard.test.mjs driving /usr/bin/chromium through
+# playwright-core. Screenshots land in this binary directory.
+set(SIMCOV_BROWSER_DIR ${SIMCOV_SOURCE_DIR}/tests/browser)
+add_executable(dashboard_fixture ${SIMCOV_BROWSER_DIR}/dashboard_fixture.cc)
+target_link_libraries(
+  dashboard_fixture PRIVATE simcov::dashboard_testing simcov::storage
+                            simcov::storage_testing CLI11::CLI11)
+
+add_test(NAME dashboard_browser_npm
+         COMMAND ${CMAKE_COMMAND} -DDIR=${SIMCOV_BROWSER_DIR} -P
+                 ${SIMCOV_BROWSER_DIR}/npm_ci.cmake)
+set_tests_properties(dashboard_browser_npm PROPERTIES FIXTURES_SETUP
+                     dashboard_browser_node_modules TIMEOUT 300)
+add_test(
+  NAME dashboard_browser_test
+  COMMAND
+    dashboard_fixture --dashboard $<TARGET_FILE:simcov-dashboard> --scenario
+    ${SIMCOV_SOURCE_DIR}/scenarios/a.yaml --scenario
+    ${SIMCOV_SOURCE_DIR}/scenarios/b.yaml --missions 12 -- node
+    ${SIMCOV_BROWSER_DIR}/dashboard.test.mjs)
+set_tests_properties(
+  dashboard_browser_test
+  PROPERTIES ENVIRONMENT
+             "EXPECT_MISSIONS=12;SCREENSHOT_DIR=${CMAKE_CURRENT_BINARY_DIR}"
+             FIXTURES_REQUIRED dashboard_browser_node_modules
+             LABELS "postgres;browser"
+             TIMEOUT 300)
+
+add_subdirectory(compose)
