@@ -16,6 +16,20 @@ double Clamp(double v, double lo, double hi) {
   return std::max(lo, std::min(hi, v));
 }
 
+// The ascent ends when the object's visible face lies this far below the
+// camera for three frames: the camera looks over the roof, m.
+constexpr double kRoofClearanceM = 1.0;
+
+// Peers on a collision course within this range and time are avoided.
+constexpr double kAvoidRangeM = 30;
+constexpr double kAvoidHorizonS = 3;
+// ... when they close faster than this (slower approaches, such as the
+// final approach to neighbouring viewpoints, keep the plain separation).
+constexpr double kAvoidMinSpeedMps = 3;
+
+// A team gives a constellation up after this many refused captures.
+constexpr int kMaxCaptureAttempts = 5;
+
 geo::Vec2 Xy(const geo::Vec3& v) { return v.head<2>(); }
 
 DroneId AnnouncerOf(ObjectId id) {
@@ -567,6 +581,11 @@ void Agent::HandleServiceResults(const TickInput& in) {
     if (!team_ || team_->awaiting_group != r.group_id) continue;
     if (r.ok) {
       CompleteItem();
+    } else if (r.complete && ++team_->failed_attempts >= kMaxCaptureAttempts) {
+      // The world keeps refusing this constellation (the plan does not fit
+      // the true geometry): move on rather than block the team. Every
+      // member gets the same results, so all move on together.
+      CompleteItem(/*captured=*/false);
     } else {
       team_->awaiting_group = 0;
       team_->scheduled.reset();
@@ -635,9 +654,20 @@ void Agent::HandlePerception(const PerceptionResult& p) {
       o.bearing_world_rad = Wrap(p.camera_yaw_rad + best->bearing_rad);
       o.seen_tick = tick_;
       o.misses = 0;
+      // The camera has cleared the roof when what it sees of the object
+      // (the roof and the wall below it) lies below it.
+      if (best->face_position_m.z() <
+          p.camera_position_m.z() - kRoofClearanceM) {
+        ++o.above;
+      } else {
+        o.above = 0;
+      }
       if (o.phase == ObservePhase::kCircle ||
           o.phase == ObservePhase::kAscend) {
         o.samples.push_back({p.camera_position_m, best->face_position_m});
+        for (const geo::Vec3& q : best->points_m) {
+          o.samples.push_back({p.camera_position_m, q});
+        }
       }
     } else {
       ++o.misses;
@@ -772,15 +802,20 @@ void Agent::ObserveStep() {
       if (closed || tick_ - o.start_tick > timeout_ticks) {
         o.phase = ObservePhase::kAscend;
         o.misses = 0;
+        o.above = 0;
+        o.ascent_start_m = pos;
       }
       break;
     }
     case ObservePhase::kAscend: {
-      // Climb at the wall until the camera no longer sees the object.
-      const double gap = o.distance_m - config_.wall_distance_m;
-      v.head<2>() = u * Clamp(0.5 * gap, -1.0, 1.0);
+      // Climb beside the wall until the camera no longer sees the object at
+      // its own height: the object is gone from view, or only its roof and
+      // the wall below are seen. The horizontal position stays where the
+      // loop closed (the range to the roof is no wall distance).
+      v.head<2>() = HoldHorizontal(o.ascent_start_m);
       v.z() = config_.climb_speed_mps;
-      if (o.misses >= 3 || self_.position_m.z() >= config_.max_altitude_m) {
+      if (o.misses >= 3 || o.above >= 3 ||
+          self_.position_m.z() >= config_.max_altitude_m) {
         o.ascent_altitude_m = self_.position_m.z();
         o.phase = ObservePhase::kAbstract;
         o.retry_tick = tick_;
@@ -789,12 +824,10 @@ void Agent::ObserveStep() {
     }
     case ObservePhase::kAbstract:
     case ObservePhase::kCompute: {
-      // Back down to cruise altitude beside the wall before leaving, so
-      // that exploring never starts above a roof.
-      const double gap = o.distance_m - config_.wall_distance_m;
-      if (tick_ - o.seen_tick < config_.Ticks(1)) {
-        v.head<2>() = u * Clamp(0.5 * gap, -1.0, 1.0);
-      }
+      // Back down to cruise altitude beside the wall, where the ascent
+      // started, before leaving, so that exploring never starts above a
+      // roof.
+      v.head<2>() = HoldHorizontal(o.ascent_start_m);
       v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
       if (o.plan && std::abs(z_err) < 0.5) {
         FinishObservation();
@@ -1300,10 +1333,11 @@ bool Agent::IsLeader() const {
   return team_ && team_->team.members.front() == config_.id;
 }
 
-void Agent::CompleteItem() {
+void Agent::CompleteItem(bool captured) {
   Membership& m = *team_;
   ++m.progress;
-  ++captures_;
+  if (captured) ++captures_;
+  m.failed_attempts = 0;
   last_team_progress_ = m.progress;
   m.ready.clear();
   m.leader_capture_tick = -1;
@@ -1375,7 +1409,8 @@ void Agent::CoverStep() {
       c.object_id = m.object_id;
       c.partition_id = part.id;
       c.corners_m = part.corners_m;
-      c.planned_delta_px_per_m = m.team.delta_px_per_m;
+      c.planned_delta_px_per_m =
+          PartitionDeltaPxPerM(part, m.team.delta_px_per_m);
       c.viewpoint = vp;
       out_->capture = c;
       m.awaiting_group = c.group_id;
@@ -1417,7 +1452,69 @@ std::vector<geo::Vec2> Agent::PeerPositions() const {
   return out;
 }
 
+double Agent::PartitionDeltaPxPerM(const Partition& part,
+                                   double plan_delta_px_per_m) const {
+  // The plan's delta holds at the partition's reference distance; parts of
+  // a partition lie further away (the far slices of a roof seen from the
+  // wall's side) and walls planned closer (to keep the viewpoints inside
+  // the area) are seen sharper, so the group claims what its viewpoints
+  // really give: the lowest f / planar depth over the corners (planar
+  // depth is linear over the partition, so a corner is the farthest point)
+  // and the cameras.
+  double delta = std::numeric_limits<double>::infinity();
+  for (const Viewpoint& vp : part.viewpoints) {
+    const geo::Vec3 forward(std::cos(vp.pitch_rad) * std::cos(vp.yaw_rad),
+                            std::cos(vp.pitch_rad) * std::sin(vp.yaw_rad),
+                            std::sin(vp.pitch_rad));
+    for (const geo::Vec3& c : part.corners_m) {
+      const double depth_m = (c - vp.position_m).dot(forward);
+      if (depth_m > 1e-6) {
+        delta = std::min(delta, config_.camera_focal_px / depth_m);
+      }
+    }
+  }
+  return std::isfinite(delta) ? delta : plan_delta_px_per_m;
+}
+
+geo::Vec2 Agent::HoldHorizontal(const geo::Vec2& at) const {
+  geo::Vec2 v = 0.8 * (at - Xy(self_.position_m));
+  if (v.norm() > 1.0) v /= v.norm();
+  return v;
+}
+
 void Agent::AddSeparation(geo::Vec3& v) const {
+  const double keep_m =
+      config_.min_separation_m + 0.5 * config_.separation_margin_m;
+  // Look ahead: a peer on a collision course (closest approach of the
+  // relative motion within kAvoidHorizonS closer than the keep distance)
+  // is avoided before it is near, since two drones closing at twice the
+  // cruise speed cannot stop within the keep distance. Both give way to
+  // their right, which resolves head-on encounters without negotiation.
+  // Team members converging on neighbouring viewpoints keep the plain
+  // separation only (their goals are apart by design).
+  for (const auto& [id, peer] : peers_) {
+    if (team_) break;
+    if (tick_ - peer.heard_tick > config_.Ticks(config_.member_timeout_s)) {
+      continue;
+    }
+    const double age_s = Clamp(
+        static_cast<double>(tick_ - peer.state_tick) * config_.tick_s, 0, 2);
+    const geo::Vec2 rel_p =
+        Xy(peer.position_m + peer.velocity_mps * age_s) - Xy(self_.position_m);
+    const double d = rel_p.norm();
+    if (d < keep_m || d > kAvoidRangeM || d < 1e-6) continue;
+    const geo::Vec2 rel_v = Xy(peer.velocity_mps) - v.head<2>();
+    const double vv = rel_v.squaredNorm();
+    if (vv < kAvoidMinSpeedMps * kAvoidMinSpeedMps) continue;
+    const double t = -rel_p.dot(rel_v) / vv;
+    if (t <= 0 || t > kAvoidHorizonS) continue;
+    if ((rel_p + rel_v * t).norm() >= keep_m) continue;
+    const geo::Vec2 toward = rel_p / d;
+    const geo::Vec2 right(toward.y(), -toward.x());
+    const double closing = v.head<2>().dot(toward);
+    if (closing > 0) v.head<2>() -= closing * toward;
+    v.head<2>() += right * (0.5 * config_.cruise_speed_mps);
+  }
   v.head<2>() = SeparateVelocity(
       v.head<2>(), Xy(self_.position_m), PeerPositions(),
       config_.min_separation_m + 0.5 * config_.separation_margin_m,

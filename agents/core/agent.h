@@ -124,7 +124,11 @@ class Agent {
     double swept_rad = 0;
     double last_bearing_rad = 0;
     double ascent_altitude_m = 0;
+    // Where the ascent started: the drone climbs and descends there, beside
+    // the wall, never over the roof, m.
+    geo::Vec2 ascent_start_m = geo::Vec2::Zero();
     int misses = 0;
+    int above = 0;  // frames in a row that show the object below the camera
     RequestId request_id = 0;
     int64_t retry_tick = -1;
     geo::ObjectModel model;
@@ -201,6 +205,7 @@ class Agent {
     int64_t last_ready_tick = -1;
     std::optional<CaptureAt> scheduled;
     GroupId awaiting_group = 0;
+    int failed_attempts = 0;  // refused captures of the current item
     int64_t awaiting_since_tick = 0;
     // Leader only.
     std::set<DroneId> ready;
@@ -268,7 +273,12 @@ class Agent {
                 DroneId auctioneer, ObjectId object);
   void LeaveTeam(bool announce);
   void CoverStep();
-  void CompleteItem();
+  // The current constellation is done: captured, or given up.
+  void CompleteItem(bool captured = true);
+  // Resolution a capture group claims for `part`: what its viewpoints give
+  // on all of it (the plan's delta when they give nothing), px/m.
+  double PartitionDeltaPxPerM(const Partition& part,
+                              double plan_delta_px_per_m) const;
   bool IsLeader() const;
 
   // Motion.
@@ -280,6 +290,8 @@ class Agent {
   void Hover();
   std::vector<geo::Vec2> PeerPositions() const;
   void AddSeparation(geo::Vec3& v) const;
+  // Horizontal velocity back to `at` (at most 1 m/s), m/s.
+  geo::Vec2 HoldHorizontal(const geo::Vec2& at) const;
 
   int FpLeader() const;  // leader of this drone's FP team, 0 if none
   std::vector<DroneId> FpTeam() const;

@@ -103,6 +103,7 @@ absl::Status Config::Validate() const {
       {"arrive_tolerance_m", arrive_tolerance_m},
       {"arrive_speed_mps", arrive_speed_mps},
       {"yaw_tolerance_rad", yaw_tolerance_rad},
+      {"camera_focal_px", camera_focal_px},
       {"detection_range_m", detection_range_m},
       {"wall_distance_m", wall_distance_m},
       {"follow_speed_mps", follow_speed_mps},

@@ -51,6 +51,7 @@ struct Config {
   double arrive_tolerance_m = 0.5;     // at a viewpoint when this close, m
   double arrive_speed_mps = 0.3;       // ... and slower than this, m/s
   double yaw_tolerance_rad = 0.15;     // heading aligned within this, rad
+  double camera_focal_px = 1662.8;     // capture camera focal length, px
 
   // Observation (Sec. 4.5).
   int perceive_period_ticks = 4;     // request a depth frame every N ticks

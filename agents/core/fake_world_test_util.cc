@@ -323,8 +323,9 @@ void FakeWorld::Step() {
       captured_[members.front().second.object_id].insert(
           members.front().second.partition_id);
     }
+    const bool complete = static_cast<int>(members.size()) == base_.k;
     for (const auto& [id, c] : members)
-      capture_results_[id].push_back({group, ok});
+      capture_results_[id].push_back({group, ok, complete});
   }
 
   CheckInvariants();

@@ -153,8 +153,11 @@ TEST(MissionFailureTest, DroneFailingMidTeamIsReplaced) {
       world.Step();
       for (DroneId id = 1; id <= 4 && victim == 0; ++id) {
         const auto h = world.agent(id).holding();
+        // A member that auctions nothing itself: the auctioneer's book is
+        // what re-auctions the rest, so it must survive.
         if (h && h->partition_ids.size() >= 2 &&
-            world.agent(id).captures() >= 1) {
+            world.agent(id).captures() >= 1 &&
+            world.agent(id).own_objects() == 0) {
           victim = id;
         }
       }

@@ -58,6 +58,8 @@ struct Detection {
   // Estimated world position of the visible face (cluster centre), m.
   geo::Vec3 face_position_m = geo::Vec3::Zero();
   int pixel_count = 0;  // pixels in the cluster
+  // World points of the cluster, evenly spread over it (objects only), m.
+  std::vector<geo::Vec3> points_m;
 };
 
 // Result of one Perceive call: detections of the frame taken at `tick`.
@@ -148,6 +150,9 @@ struct CaptureCommand {
 struct CaptureResult {
   GroupId group_id = 0;
   bool ok = false;  // the world accepted the group's simultaneous capture
+  // Every member submitted at that tick. A refusal of a complete group is
+  // the constellation's fault (geometry); an incomplete one is a member's.
+  bool complete = true;
 };
 
 // Motion setpoint for the world's flight controller.

@@ -1,0 +1,123 @@
+#include "agents/rpc/convert.h"
+
+#include <gtest/gtest.h>
+
+namespace simcov::agent {
+namespace {
+
+Envelope RoundTrip(const Envelope& in) {
+  v1::Envelope proto = ToProto(in, 42);
+  EXPECT_EQ(proto.seq(), 42u);
+  std::string wire;
+  EXPECT_TRUE(proto.SerializeToString(&wire));
+  v1::Envelope parsed;
+  EXPECT_TRUE(parsed.ParseFromString(wire));
+  absl::StatusOr<Envelope> out = FromProto(parsed);
+  EXPECT_TRUE(out.ok()) << out.status();
+  return out.value_or(Envelope{});
+}
+
+Envelope Make(Payload payload) {
+  Envelope e;
+  e.from = 3;
+  e.to = 5;
+  e.sent_tick = 1234;
+  e.payload = std::move(payload);
+  return e;
+}
+
+TEST(Convert, DecisionRoundTripsWithPartitionsAndFootprint) {
+  Partition part;
+  part.id = 7;
+  part.surface_index = 2;
+  part.kind = PartitionKind::kRoof;
+  part.corners_m = {geo::Vec3(0, 0, 0), geo::Vec3(4, 0, 0), geo::Vec3(4, 0, 3),
+                    geo::Vec3(0, 0, 3)};
+  part.viewpoints = {Viewpoint{geo::Vec3(1, -8, 1.5), M_PI / 2, -0.2},
+                     Viewpoint{geo::Vec3(3, -8, 1.5), M_PI / 2, 0.1}};
+  Decision d;
+  d.auction_id = 3000001;
+  d.object_id = 2000003;
+  d.teams = {TeamAssignment{9, {1, 4}, {part}, 321.5}};
+  d.object_footprint = {geo::Vec2(0, 0), geo::Vec2(4, 0), geo::Vec2(4, 4)};
+  d.object_height_m = 17.5;
+  Envelope out = RoundTrip(Make(d));
+  EXPECT_EQ(out.from, 3);
+  EXPECT_EQ(out.to, 5);
+  EXPECT_EQ(out.sent_tick, 1234);
+  const auto& got = std::get<Decision>(out.payload);
+  ASSERT_EQ(got.teams.size(), 1u);
+  EXPECT_EQ(got.teams[0].members, (std::vector<DroneId>{1, 4}));
+  EXPECT_DOUBLE_EQ(got.teams[0].delta_px_per_m, 321.5);
+  const Partition& p = got.teams[0].partitions.at(0);
+  EXPECT_EQ(p.id, 7);
+  EXPECT_EQ(p.kind, PartitionKind::kRoof);
+  EXPECT_EQ(p.corners_m[2], geo::Vec3(4, 0, 3));
+  ASSERT_EQ(p.viewpoints.size(), 2u);
+  EXPECT_DOUBLE_EQ(p.viewpoints[0].pitch_rad, -0.2);
+  EXPECT_EQ(got.object_footprint.size(), 3u);
+  EXPECT_DOUBLE_EQ(got.object_height_m, 17.5);
+}
+
+TEST(Convert, EveryPayloadTypeKeepsItsType) {
+  ObjectAnnouncement announcement;
+  announcement.object_id = 11;
+  announcement.center_m = geo::Vec2(5, 6);
+  geo::ObjectModel model;
+  model.footprint = {geo::Vec2(0, 0), geo::Vec2(2, 0), geo::Vec2(2, 2)};
+  model.height_m = 9;
+  model.walls = geo::WallsFromFootprint(model.footprint, 9);
+  announcement.model = model;
+  Heartbeat heartbeat;
+  heartbeat.role = Role::kCover;
+  heartbeat.leases = {Lease{4, 99}};
+  const std::vector<Payload> payloads = {
+      RoleRequest{17},
+      RoleReply{Role::kAuction, geo::Vec3(1, 2, 3), 4.5},
+      ConstellationOffer{
+          1, 2, Variant::kSB, 3, 77, {OfferedItem{0, 1, geo::Vec3(1, 1, 1)}}},
+      Bid{1, 2.5, 3.5, 6, geo::Vec3(0, 1, 0)},
+      Ack{1, 2},
+      Confirm{1, 2, 300},
+      Cancel{1, 0},
+      Release{2, 5},
+      announcement,
+      heartbeat,
+      Ready{2, 3},
+      CaptureAt{2, 3, 1, 555}};
+  for (const Payload& payload : payloads) {
+    Envelope out = RoundTrip(Make(payload));
+    EXPECT_EQ(out.payload.index(), payload.index());
+  }
+  const Envelope a_env = RoundTrip(Make(announcement));
+  const auto& a = std::get<ObjectAnnouncement>(a_env.payload);
+  ASSERT_TRUE(a.model.has_value());
+  EXPECT_EQ(a.model->walls.size(), 3u);
+  EXPECT_DOUBLE_EQ(a.model->height_m, 9);
+  const Envelope h_env = RoundTrip(Make(heartbeat));
+  const auto& h = std::get<Heartbeat>(h_env.payload);
+  EXPECT_EQ(h.role, Role::kCover);
+  EXPECT_EQ(h.leases.at(0).expiry_tick, 99);
+  const Envelope offer_env = RoundTrip(Make(payloads[2]));
+  const auto& offer = std::get<ConstellationOffer>(offer_env.payload);
+  EXPECT_EQ(offer.variant, Variant::kSB);
+  EXPECT_EQ(offer.k, 3);
+  EXPECT_EQ(offer.start_tick, 77);
+}
+
+TEST(Convert, MalformedEnvelopesAreRejectedWithTheField) {
+  v1::Envelope empty;
+  empty.set_from(2);
+  absl::StatusOr<Envelope> out = FromProto(empty);
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.status().message().find("no payload"), std::string::npos);
+
+  v1::Envelope bad;
+  bad.mutable_decision()->add_teams()->add_partitions()->add_corners();
+  out = FromProto(bad);
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.status().message().find("corners"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace simcov::agent

@@ -1,0 +1,685 @@
+#include "agents/rpc/runner.h"
+
+#include <grpcpp/grpcpp.h>
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <fstream>
+#include <future>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "agents/core/agent.h"
+#include "agents/rpc/convert.h"
+#include "services/common/client.h"
+#include "services/common/status.h"
+#include "simcov/v1/broker.grpc.pb.h"
+#include "simcov/v1/constellation.grpc.pb.h"
+#include "simcov/v1/perception.grpc.pb.h"
+#include "simcov/v1/world.grpc.pb.h"
+
+namespace simcov::agent {
+namespace {
+
+using Clock = std::chrono::milliseconds;
+
+// Object points per detection kept for the surface abstraction: enough for
+// the outline between frames taken 1 m apart, few enough for the messages.
+constexpr uint32_t kPointsPerDetection = 64;
+
+// Walls with infeasible partitions are planned again at this many times
+// the resolution (closer viewpoints), at most kDeltaRaises times and never
+// beyond delta_max.
+constexpr double kDeltaRaiseFactor = 1.3;
+constexpr int kDeltaRaises = 6;
+
+double WrapAngle(double a) {
+  a = std::fmod(a + M_PI, 2 * M_PI);
+  if (a < 0) a += 2 * M_PI;
+  return a - M_PI;
+}
+
+// A service result the agent receives at `due_tick` (it blocks then if the
+// call has not finished yet).
+template <class T>
+struct Pending {
+  int64_t due_tick = 0;
+  std::future<T> result;
+};
+
+// What the run records for the report.
+struct Timeline {
+  struct Interval {
+    Role role;
+    double start_s, end_s;
+  };
+  std::vector<Interval> intervals;
+  Role role = Role::kExplore;
+  double role_since_s = 0;
+  struct ObjectEvent {
+    ObjectId object_id = 0;
+    geo::Vec2 center_m = geo::Vec2::Zero();
+    double detected_at_s = -1;
+    double ready_at_s = -1;
+    double delta_px_per_m = 0;
+    int partitions = 0;
+  };
+  std::map<ObjectId, ObjectEvent> objects;
+};
+
+class Runner {
+ public:
+  explicit Runner(const RunnerOptions& options)
+      : options_(options),
+        world_(
+            v1::WorldDrive::NewStub(rpc::MakeChannel(options.world_address))),
+        broker_(v1::Broker::NewStub(rpc::MakeChannel(options.broker_address))),
+        perception_(v1::Perception::NewStub(
+            rpc::MakeChannel(options.perception_address))),
+        constellation_(v1::Constellation::NewStub(
+            rpc::MakeChannel(options.constellation_address))) {}
+
+  absl::Status Run();
+
+ private:
+  absl::Status OpenStreams();
+  void Dispatch(const TickOutput& out, int64_t tick);
+  void Record(const TickOutput& out, const TickInput& in);
+  v1::DriveCommand Command(const TickOutput& out, uint64_t tick,
+                           const v1::Observation& obs) const;
+  absl::Status Leave(int64_t tick, const geo::Vec3& position);
+  void WriteReport(double end_s, const std::string& end_reason);
+
+  PerceptionResult CallPerceive(int64_t tick);
+  AbstractResult CallAbstract(const AbstractRequest& request);
+  ComputeResult CallCompute(const ComputeRequest& request);
+
+  RunnerOptions options_;
+  std::unique_ptr<v1::WorldDrive::Stub> world_;
+  std::unique_ptr<v1::Broker::Stub> broker_;
+  std::unique_ptr<v1::Perception::Stub> perception_;
+  std::unique_ptr<v1::Constellation::Stub> constellation_;
+  grpc::ClientContext drive_context_, broker_context_;
+  std::unique_ptr<grpc::ClientReaderWriter<v1::DriveCommand, v1::Observation>>
+      drive_;
+  std::unique_ptr<grpc::ClientReaderWriter<v1::Up, v1::Down>> peers_;
+
+  std::unique_ptr<Agent> agent_;
+  double tick_s_ = 0.05;
+  uint64_t seq_ = 0;
+  std::vector<Envelope> inbox_;
+  std::vector<Pending<PerceptionResult>> perceptions_;
+  std::vector<Pending<AbstractResult>> abstracts_;
+  std::vector<Pending<ComputeResult>> computes_;
+  std::map<RequestId, ObjectId> compute_objects_;
+  Timeline timeline_;
+  int64_t envelopes_rejected_ = 0;
+};
+
+absl::Status Runner::OpenStreams() {
+  drive_ = world_->Drive(&drive_context_);
+  v1::DriveCommand join;
+  join.set_drone_id(options_.config.id);
+  if (!drive_->Write(join)) {
+    return rpc::FromGrpcStatus(drive_->Finish());
+  }
+  peers_ = broker_->Connect(&broker_context_);
+  return absl::OkStatus();
+}
+
+PerceptionResult Runner::CallPerceive(int64_t tick) {
+  PerceptionResult out;
+  out.tick = tick;
+  out.free_distance_ahead_m = std::numeric_limits<double>::infinity();
+  v1::PerceiveRequest request;
+  request.set_drone_id(options_.config.id);
+  request.set_tick(tick);
+  request.set_max_points_per_detection(kPointsPerDetection);
+  v1::PerceiveReply reply;
+  grpc::Status status = rpc::WithRetry([&] {
+    grpc::ClientContext context;
+    rpc::SetDeadline(context, Clock(options_.rpc_timeout_ms));
+    return perception_->Perceive(&context, request, &reply);
+  });
+  if (!status.ok()) {
+    spdlog::warn("drone {}: Perceive(tick {}) failed: {}", options_.config.id,
+                 tick, status.error_message());
+    return out;
+  }
+  out.camera_position_m = FromProto(reply.camera_pose().position());
+  out.camera_yaw_rad = reply.camera_pose().yaw();
+  out.free_distance_ahead_m = reply.free_distance_ahead_m();
+  for (const v1::Detection& d : reply.detections()) {
+    if (d.detection_class() == v1::DETECTION_CLASS_DRONE) continue;
+    Detection det;
+    det.cls = d.detection_class() == v1::DETECTION_CLASS_OBJECT
+                  ? DetectionClass::kObject
+                  : DetectionClass::kObstacle;
+    det.distance_m = d.min_distance_m();
+    det.bearing_rad = d.bearing();
+    det.face_position_m = FromProto(d.face_position());
+    det.pixel_count = static_cast<int>(d.pixel_count());
+    for (const v1::Vec3& q : d.points()) det.points_m.push_back(FromProto(q));
+    out.detections.push_back(det);
+  }
+  return out;
+}
+
+AbstractResult Runner::CallAbstract(const AbstractRequest& request) {
+  AbstractResult out;
+  out.request_id = request.request_id;
+  v1::AbstractRequest proto;
+  proto.set_drone_id(options_.config.id);
+  for (const DepthSample& s : request.samples) {
+    *proto.add_wall_points() = ToProto(s.surface_point_m);
+    // The loop, in flight order, without repeated positions.
+    if (proto.viewpoints_size() == 0 ||
+        (FromProto(proto.viewpoints(proto.viewpoints_size() - 1)) -
+         s.camera_position_m)
+                .norm() > 0.5) {
+      *proto.add_viewpoints() = ToProto(s.camera_position_m);
+    }
+  }
+  v1::AbstractReply reply;
+  grpc::Status status = rpc::WithRetry([&] {
+    grpc::ClientContext context;
+    rpc::SetDeadline(context, Clock(options_.rpc_timeout_ms));
+    return perception_->Abstract(&context, proto, &reply);
+  });
+  if (!status.ok()) {
+    spdlog::warn("drone {}: Abstract failed: {}", options_.config.id,
+                 status.error_message());
+    return out;
+  }
+  out.ok = true;
+  out.model = FromProto(reply.model());
+  if (spdlog::should_log(spdlog::level::debug)) {
+    std::string outline;
+    for (const geo::Vec2& p : out.model.footprint) {
+      absl::StrAppend(&outline, " (", p.x(), ", ", p.y(), ")");
+    }
+    spdlog::debug("drone {}: object {} abstracted: height {} m, footprint{}",
+                  options_.config.id, request.object_id, out.model.height_m,
+                  outline);
+  }
+  return out;
+}
+
+ComputeResult Runner::CallCompute(const ComputeRequest& request) {
+  ComputeResult out;
+  out.request_id = request.request_id;
+  v1::ComputeRequest proto;
+  proto.set_object_id(absl::StrCat(request.object_id));
+  *proto.mutable_object() = ToProto(request.model);
+  proto.set_k(request.k);
+  proto.set_parallel_teams(request.parallel_teams);
+  proto.set_seed(options_.constellation_seed * 1000003u +
+                 static_cast<uint64_t>(request.request_id));
+  if (options_.constellation_budget_generations > 0) {
+    proto.mutable_budget()->set_generations(
+        options_.constellation_budget_generations);
+  }
+  v1::Surroundings* around = proto.mutable_surroundings();
+  around->set_has_bounds(true);
+  *around->mutable_bounds_min() = ToProto(options_.config.area_min_m);
+  *around->mutable_bounds_max() = ToProto(options_.config.area_max_m);
+  auto call = [&](const v1::ComputeRequest& q, v1::ComputeReply& r) {
+    return rpc::WithRetry([&] {
+      grpc::ClientContext context;
+      rpc::SetDeadline(context, Clock(options_.rpc_timeout_ms));
+      return constellation_->Compute(&context, q, &r);
+    });
+  };
+  v1::ComputeReply reply;
+  if (grpc::Status status = call(proto, reply); !status.ok()) {
+    spdlog::warn("drone {}: Compute failed: {}", options_.config.id,
+                 status.error_message());
+    return out;
+  }
+  // Walls whose viewpoints at the optimal distance do not fit (the area
+  // border or a neighbour behind the drone) are planned again closer, at a
+  // higher resolution, until each surface has its constellations.
+  std::vector<v1::Partition> parts(reply.partitions().begin(),
+                                   reply.partitions().end());
+  auto infeasible = [](const std::vector<v1::Partition>& ps, uint32_t wall) {
+    int bad = 0, all = 0;
+    for (const v1::Partition& p : ps) {
+      if (p.surface() != wall) continue;
+      ++all;
+      bad += p.status() != v1::PARTITION_STATUS_FEASIBLE;
+    }
+    return std::pair(bad, all);
+  };
+  double delta = reply.delta_px_per_m();
+  for (int attempt = 0; attempt < kDeltaRaises; ++attempt) {
+    std::set<uint32_t> walls;
+    for (const v1::Partition& p : parts) {
+      if (p.status() != v1::PARTITION_STATUS_FEASIBLE)
+        walls.insert(p.surface());
+    }
+    delta *= kDeltaRaiseFactor;
+    if (walls.empty() || delta > reply.delta_max_px_per_m()) break;
+    v1::ComputeRequest closer = proto;
+    closer.set_delta_mode(v1::DELTA_MODE_FIXED);
+    closer.set_delta_px_per_m(delta);
+    closer.clear_wall_indices();
+    for (uint32_t w : walls) closer.add_wall_indices(w);
+    v1::ComputeReply again;
+    if (!call(closer, again).ok()) break;  // keep what we have
+    std::vector<v1::Partition> fresh(again.partitions().begin(),
+                                     again.partitions().end());
+    for (uint32_t w : walls) {
+      const auto [bad_now, all_now] = infeasible(parts, w);
+      const auto [bad_new, all_new] = infeasible(fresh, w);
+      if (all_new == 0 ||
+          (bad_new > 0 && bad_new * all_now >= bad_now * all_new)) {
+        continue;
+      }
+      std::erase_if(parts,
+                    [w](const v1::Partition& p) { return p.surface() == w; });
+      for (const v1::Partition& p : fresh) {
+        if (p.surface() == w) parts.push_back(p);
+      }
+    }
+  }
+  std::stable_sort(parts.begin(), parts.end(),
+                   [](const v1::Partition& a, const v1::Partition& b) {
+                     return a.surface() < b.surface();
+                   });
+  reply.clear_partitions();
+  for (v1::Partition& p : parts) *reply.add_partitions() = std::move(p);
+  out.ok = true;
+  out.plan.delta_px_per_m = reply.delta_px_per_m();
+  out.plan.k = request.k;
+  out.plan.parallel_teams = std::max(1, request.parallel_teams);
+  int next_id = 0;
+  for (const v1::Partition& p : reply.partitions()) {
+    if (p.status() != v1::PARTITION_STATUS_FEASIBLE || p.corners_size() != 4 ||
+        p.viewpoints_size() != static_cast<int>(request.k)) {
+      continue;
+    }
+    Partition part;
+    part.id = next_id++;
+    part.surface_index = static_cast<int>(p.surface());
+    part.kind = FromProto(p.kind());
+    for (int i = 0; i < 4; ++i) part.corners_m[i] = FromProto(p.corners(i));
+    if (part.kind == PartitionKind::kCorner) {
+      // The chord across a corner lies inside the building, hidden behind
+      // the two walls it stands for. What the rig captures is the corner
+      // seen through the chord: project the chord from the rig's centre
+      // onto the plane through the corner vertex parallel to it, which
+      // lies in front of both walls and spans the same rays.
+      geo::Vec3 rig = geo::Vec3::Zero();
+      for (const v1::Viewpoint& v : p.viewpoints()) {
+        rig += FromProto(v.pose().position());
+      }
+      rig /= p.viewpoints_size();
+      const geo::Vec3 vertex = FromProto(p.corner_vertex());
+      geo::Vec3 n = (part.corners_m[1] - part.corners_m[0])
+                        .cross(part.corners_m[3] - part.corners_m[0]);
+      if (n.norm() > 1e-9) {
+        n.normalize();
+        const double to_chord = n.dot(part.corners_m[0] - rig);
+        const double to_vertex = n.dot(vertex - rig);
+        if (std::abs(to_chord) > 1e-6 && to_vertex / to_chord > 0 &&
+            to_vertex / to_chord < 1) {
+          const double t = to_vertex / to_chord;
+          for (geo::Vec3& c : part.corners_m) c = rig + (c - rig) * t;
+        }
+      }
+    }
+    for (const v1::Viewpoint& v : p.viewpoints()) {
+      part.viewpoints.push_back(Viewpoint{FromProto(v.pose().position()),
+                                          v.pose().yaw(), v.pose().pitch()});
+    }
+    out.plan.partitions.push_back(std::move(part));
+  }
+  if (spdlog::should_log(spdlog::level::debug)) {
+    spdlog::debug(
+        "drone {}: object {} planned: delta {} px/m, {} of {} "
+        "partitions feasible",
+        options_.config.id, request.object_id, out.plan.delta_px_per_m,
+        out.plan.partitions.size(), reply.partitions_size());
+    for (const v1::Partition& p : reply.partitions()) {
+      std::string text = absl::StrCat(p.id(), " kind ", p.kind(), " status ",
+                                      p.status(), " ", p.reason(), " corners");
+      for (const v1::Vec3& c : p.corners()) {
+        absl::StrAppend(&text, " (", c.x(), ", ", c.y(), ", ", c.z(), ")");
+      }
+      absl::StrAppend(&text, " views");
+      for (const v1::Viewpoint& v : p.viewpoints()) {
+        absl::StrAppend(&text, " (", v.pose().position().x(), ", ",
+                        v.pose().position().y(), ", ", v.pose().position().z(),
+                        " yaw ", v.pose().yaw(), " pitch ", v.pose().pitch(),
+                        ")");
+      }
+      spdlog::debug("drone {}:   partition {}", options_.config.id, text);
+    }
+  }
+  return out;
+}
+
+void Runner::Dispatch(const TickOutput& out, int64_t tick) {
+  auto ticks = [&](double s) {
+    return std::max<int64_t>(
+        1, static_cast<int64_t>(std::ceil(s / tick_s_ - 1e-9)));
+  };
+  if (out.perceive) {
+    perceptions_.push_back(
+        {tick + 1, std::async(std::launch::async,
+                              [this, tick] { return CallPerceive(tick); })});
+  }
+  for (const AbstractRequest& request : out.abstract_requests) {
+    abstracts_.push_back({tick + ticks(options_.abstract_delay_s),
+                          std::async(std::launch::async, [this, request] {
+                            return CallAbstract(request);
+                          })});
+  }
+  for (const ComputeRequest& request : out.compute_requests) {
+    compute_objects_[request.request_id] = request.object_id;
+    computes_.push_back({tick + ticks(options_.compute_delay_s),
+                         std::async(std::launch::async, [this, request] {
+                           return CallCompute(request);
+                         })});
+  }
+}
+
+// Moves the results due at `tick` (blocking for them) into `into`.
+template <class T>
+void Collect(std::vector<Pending<T>>& pending, int64_t tick,
+             std::vector<T>& into) {
+  for (auto it = pending.begin(); it != pending.end();) {
+    if (it->due_tick <= tick) {
+      into.push_back(it->result.get());
+      it = pending.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+void Runner::Record(const TickOutput& out, const TickInput& in) {
+  for (const RoleChange& change : out.role_changes) {
+    const double at = change.tick * tick_s_;
+    if (at > timeline_.role_since_s || change.from != timeline_.role) {
+      timeline_.intervals.push_back(
+          {timeline_.role, timeline_.role_since_s, at});
+    }
+    timeline_.role = change.to;
+    timeline_.role_since_s = at;
+  }
+  for (const Envelope& e : out.outbox) {
+    if (const auto* a = std::get_if<ObjectAnnouncement>(&e.payload)) {
+      if (a->withdrawn) {
+        timeline_.objects.erase(a->object_id);
+        continue;
+      }
+      auto& event = timeline_.objects[a->object_id];
+      event.object_id = a->object_id;
+      event.center_m = a->center_m;
+      if (event.detected_at_s < 0)
+        event.detected_at_s = a->detected_tick * tick_s_;
+    }
+  }
+  for (const ComputeResult& result : in.compute_results) {
+    auto object = compute_objects_.find(result.request_id);
+    if (!result.ok || object == compute_objects_.end()) continue;
+    auto it = timeline_.objects.find(object->second);
+    if (it == timeline_.objects.end()) continue;
+    if (it->second.ready_at_s < 0) it->second.ready_at_s = in.time_s;
+    it->second.delta_px_per_m = result.plan.delta_px_per_m;
+    it->second.partitions = static_cast<int>(result.plan.partitions.size());
+  }
+}
+
+v1::DriveCommand Runner::Command(const TickOutput& out, uint64_t tick,
+                                 const v1::Observation& obs) const {
+  v1::DriveCommand cmd;
+  cmd.set_drone_id(options_.config.id);
+  cmd.set_tick(tick);
+  const MotionSetpoint& sp = out.setpoint;
+  if (sp.mode == MotionSetpoint::Mode::kPosition) {
+    v1::GoToSetpoint* go = cmd.mutable_go_to();
+    *go->mutable_position() = ToProto(sp.position_m);
+    go->set_yaw(sp.yaw_rad);
+  } else {
+    v1::VelocitySetpoint* v = cmd.mutable_velocity();
+    v->set_vx(sp.velocity_mps.x());
+    v->set_vy(sp.velocity_mps.y());
+    v->set_vz(sp.velocity_mps.z());
+    // Turn towards the wanted heading, within the yaw-rate limit.
+    const double max_rate =
+        obs.limits().max_yaw_rate() > 0 ? obs.limits().max_yaw_rate() : 1.0;
+    const double err = WrapAngle(sp.yaw_rad - obs.state().yaw());
+    v->set_yaw_rate(
+        std::clamp(err / std::max(tick_s_, 0.25), -max_rate, max_rate));
+  }
+  cmd.set_camera_pitch(sp.camera_pitch_rad);
+  if (out.capture) {
+    v1::CaptureRequest* c = cmd.mutable_capture();
+    c->set_group_id(absl::StrCat(out.capture->group_id));
+    for (const geo::Vec3& corner : out.capture->corners_m) {
+      *c->add_partition() = ToProto(corner);
+    }
+    c->set_delta_px_per_m(out.capture->planned_delta_px_per_m);
+    c->set_k(options_.config.k);
+  }
+  return cmd;
+}
+
+absl::Status Runner::Leave(int64_t tick, const geo::Vec3& position) {
+  v1::Up up;
+  if (tick < 0) up.mutable_hello()->set_drone_id(options_.config.id);
+  up.set_tick(std::max<int64_t>(tick, 0));
+  *up.mutable_position() = ToProto(position);
+  up.set_leaving(true);
+  peers_->Write(up);
+  peers_->WritesDone();
+  peers_->Finish();
+  drive_->WritesDone();
+  grpc::Status status = drive_->Finish();
+  return status.ok() ? absl::OkStatus() : rpc::FromGrpcStatus(status);
+}
+
+void Runner::WriteReport(double end_s, const std::string& end_reason) {
+  if (options_.report_path.empty()) return;
+  timeline_.intervals.push_back(
+      {timeline_.role, timeline_.role_since_s, end_s});
+  nlohmann::json report;
+  report["drone"] = options_.config.id;
+  report["end_s"] = end_s;
+  report["end_reason"] = end_reason;
+  nlohmann::json intervals = nlohmann::json::array();
+  for (const auto& i : timeline_.intervals) {
+    if (i.end_s <= i.start_s) continue;
+    intervals.push_back({{"role", RoleName(i.role)},
+                         {"start_s", i.start_s},
+                         {"end_s", i.end_s}});
+  }
+  report["role_intervals"] = intervals;
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& [id, e] : timeline_.objects) {
+    nlohmann::json o = {{"object_id", id},
+                        {"center_m", {e.center_m.x(), e.center_m.y()}},
+                        {"detected_at_s", e.detected_at_s},
+                        {"partitions", e.partitions},
+                        {"delta_px_per_m", e.delta_px_per_m}};
+    o["ready_at_s"] = e.ready_at_s;
+    objects.push_back(o);
+  }
+  report["objects"] = objects;
+  report["captures"] = agent_ ? agent_->captures() : 0;
+  report["envelopes_rejected"] = envelopes_rejected_;
+  const std::string tmp = options_.report_path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << report.dump(1) << "\n";
+  }
+  std::rename(tmp.c_str(), options_.report_path.c_str());
+}
+
+absl::Status Runner::Run() {
+  if (absl::Status s = OpenStreams(); !s.ok()) return s;
+  bool first = true;
+  int64_t last_tick = -1;
+  geo::Vec3 position = geo::Vec3::Zero();
+  while (true) {
+    v1::Observation obs;
+    if (!drive_->Read(&obs)) {
+      grpc::Status status = drive_->Finish();
+      WriteReport(std::max<int64_t>(last_tick, 0) * tick_s_,
+                  "world stream ended");
+      if (status.ok()) return absl::OkStatus();
+      return absl::UnavailableError(
+          absl::StrCat("world Drive stream: ", status.error_message()));
+    }
+    const int64_t tick = static_cast<int64_t>(obs.tick());
+    position = FromProto(obs.state().position());
+    if (first) {
+      tick_s_ = obs.tick_s() > 0 ? obs.tick_s() : tick_s_;
+      Config config = options_.config;
+      config.tick_s = tick_s_;
+      if (obs.drone_count() > 0) config.num_drones = obs.drone_count();
+      absl::StatusOr<std::unique_ptr<Agent>> agent = Agent::Create(config);
+      if (!agent.ok()) return agent.status();
+      agent_ = *std::move(agent);
+      timeline_.role_since_s = tick * tick_s_;
+      timeline_.role = agent_->role();
+    }
+    if (obs.command_status().code() != 0) {
+      spdlog::warn("drone {}: world rejected command of tick {}: {}",
+                   options_.config.id, tick - 1,
+                   obs.command_status().message());
+    }
+    if (obs.state().status() == v1::DRONE_STATUS_COLLIDED) {
+      spdlog::warn("drone {}: collided at tick {} at ({}, {}, {})",
+                   options_.config.id, tick, obs.state().position().x(),
+                   obs.state().position().y(), obs.state().position().z());
+    }
+    const bool failed = obs.state().status() == v1::DRONE_STATUS_FAILED;
+    if (obs.mission_over() || failed) {
+      WriteReport(tick * tick_s_, failed ? "drone failed" : "mission over");
+      return Leave(first ? -1 : tick, position);
+    }
+
+    TickInput in;
+    in.tick = tick;
+    in.time_s = obs.sim_time_s();
+    in.self.position_m = position;
+    in.self.velocity_mps = FromProto(obs.state().velocity());
+    in.self.yaw_rad = obs.state().yaw();
+    in.self.alive = true;
+    in.inbox = std::move(inbox_);
+    inbox_.clear();
+    std::vector<PerceptionResult> perceived;
+    Collect(perceptions_, tick, perceived);
+    if (!perceived.empty()) in.perception = perceived.back();
+    Collect(abstracts_, tick, in.abstract_results);
+    Collect(computes_, tick, in.compute_results);
+    for (const v1::CaptureResult& r : obs.capture_results()) {
+      spdlog::debug("drone {}: capture group {} outcome {} {}",
+                    options_.config.id, r.group_id(),
+                    v1::CaptureOutcome_Name(r.outcome()), r.reason());
+      int64_t group = 0;
+      if (!absl::SimpleAtoi(r.group_id(), &group)) continue;
+      in.capture_results.push_back(
+          CaptureResult{group, r.outcome() == v1::CAPTURE_OUTCOME_VALID,
+                        r.outcome() != v1::CAPTURE_OUTCOME_INCOMPLETE_GROUP});
+    }
+
+    TickOutput out = agent_->Step(in);
+    Record(out, in);
+    if (tick % 20 == 0) {
+      const MotionSetpoint& sp = out.setpoint;
+      spdlog::debug(
+          "drone {} t={:.1f} role {} pos ({:.1f},{:.1f},{:.1f}) v "
+          "({:.1f},{:.1f},{:.1f}) yaw {:.2f} sp {} ({:.1f},{:.1f},{:.1f}) "
+          "yaw {:.2f}",
+          options_.config.id, in.time_s, RoleName(agent_->role()), position.x(),
+          position.y(), position.z(), in.self.velocity_mps.x(),
+          in.self.velocity_mps.y(), in.self.velocity_mps.z(), in.self.yaw_rad,
+          sp.mode == MotionSetpoint::Mode::kPosition ? "goto" : "vel",
+          sp.mode == MotionSetpoint::Mode::kPosition ? sp.position_m.x()
+                                                     : sp.velocity_mps.x(),
+          sp.mode == MotionSetpoint::Mode::kPosition ? sp.position_m.y()
+                                                     : sp.velocity_mps.y(),
+          sp.mode == MotionSetpoint::Mode::kPosition ? sp.position_m.z()
+                                                     : sp.velocity_mps.z(),
+          sp.yaw_rad);
+    }
+    if (out.capture) {
+      spdlog::debug("drone {} t={:.1f}: capture group {} partition {}",
+                    options_.config.id, in.time_s, out.capture->group_id,
+                    out.capture->partition_id);
+    }
+    if (!obs.frame_ready()) out.perceive = false;
+    Dispatch(out, tick);
+
+    v1::Up up;
+    if (first) up.mutable_hello()->set_drone_id(options_.config.id);
+    up.set_tick(tick);
+    *up.mutable_position() = ToProto(position);
+    for (Envelope& e : out.outbox) {
+      e.from = options_.config.id;
+      e.sent_tick = tick;
+      *up.add_outgoing() = ToProto(e, seq_++);
+    }
+    if (!peers_->Write(up)) {
+      return absl::UnavailableError(
+          absl::StrCat("broker stream: ", peers_->Finish().error_message()));
+    }
+    if (!drive_->Write(Command(out, tick, obs))) {
+      return absl::UnavailableError(absl::StrCat(
+          "world Drive stream: ", drive_->Finish().error_message()));
+    }
+    v1::Down down;
+    if (!peers_->Read(&down)) {
+      return absl::UnavailableError(
+          absl::StrCat("broker stream: ", peers_->Finish().error_message()));
+    }
+    for (const v1::Envelope& e : down.incoming()) {
+      absl::StatusOr<Envelope> converted = FromProto(e);
+      if (!converted.ok()) {
+        ++envelopes_rejected_;
+        spdlog::warn("drone {}: {}", options_.config.id,
+                     std::string(converted.status().message()));
+        continue;
+      }
+      inbox_.push_back(*std::move(converted));
+    }
+    first = false;
+    last_tick = tick;
+  }
+}
+
+}  // namespace
+
+absl::Status RunnerOptions::Validate() const {
+  for (const auto& [name, value] :
+       {std::pair<const char*, const std::string&>{"--world", world_address},
+        {"--broker", broker_address},
+        {"--perception", perception_address},
+        {"--constellation", constellation_address}}) {
+    if (value.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(name, " is required"));
+    }
+  }
+  if (!(abstract_delay_s >= 0) || !(compute_delay_s >= 0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("service delays must be >= 0, got abstract ",
+                     abstract_delay_s, ", compute ", compute_delay_s));
+  }
+  return config.Validate();
+}
+
+absl::Status RunAgent(const RunnerOptions& options) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  Runner runner(options);
+  return runner.Run();
+}
+
+}  // namespace simcov::agent
