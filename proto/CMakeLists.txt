@@ -6,15 +6,8 @@ set(SIMCOV_PROTOS
     simcov/v1/perception.proto
     simcov/v1/constellation.proto
     simcov/v1/broker.proto)
-set(present grpc/health/v1/health.proto)
-foreach(p ${SIMCOV_PROTOS})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${p})
-    list(APPEND present ${p})
-  endif()
-endforeach()
-
 simcov_proto_library(simcov_proto ROOT ${CMAKE_CURRENT_SOURCE_DIR}
-                     PROTOS ${present})
+                     PROTOS grpc/health/v1/health.proto ${SIMCOV_PROTOS})
 add_library(simcov::proto ALIAS simcov_proto)
 
 # Test-only client of the reflection protocol. Must not be linked together

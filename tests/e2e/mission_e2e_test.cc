@@ -1,0 +1,125 @@
+// End-to-end missions through every process: `simcov run` starts the world,
+// perception, constellation and broker services and m agent processes on
+// loopback, and the test checks the outcome against world truth.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "services/common/supervisor.h"
+
+namespace simcov {
+namespace {
+
+struct Outcome {
+  int exit_code = -1;
+  nlohmann::json json;
+  std::string raw;
+};
+
+Outcome RunSimcov(const std::string& args) {
+  const std::string command = rpc::FindBinary("simcov") +
+                              " run --json --no-store " + args + " 2>/dev/null";
+  Outcome out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buffer[65536];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0)
+    out.raw.append(buffer, n);
+  const int status = pclose(pipe);
+  out.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  try {
+    out.json = nlohmann::json::parse(out.raw);
+  } catch (const nlohmann::json::exception&) {
+  }
+  return out;
+}
+
+std::string Scenario(const std::string& name) {
+  return std::string(SIMCOV_SOURCE_DIR) + "/scenarios/" + name;
+}
+
+// The world ends a mission once every object is covered to its
+// covered_fraction_done (0.95 by default); the total is then just below
+// 0.99. See docs/world.md.
+void ExpectCompleted(const Outcome& out) {
+  ASSERT_EQ(out.exit_code, 0) << out.raw;
+  ASSERT_TRUE(out.json.is_object()) << out.raw;
+  EXPECT_TRUE(out.json.at("completed").get<bool>());
+  EXPECT_GE(out.json.at("coverage_fraction").get<double>(), 0.95);
+  EXPECT_EQ(out.json.at("collisions").get<int>(), 0);
+  for (const auto& object : out.json.at("objects")) {
+    EXPECT_FALSE(object.at("covered_at_s").is_null()) << object.dump();
+    EXPECT_FALSE(object.at("detected_at_s").is_null()) << object.dump();
+  }
+}
+
+struct Case {
+  int drones, k;
+  std::string variant;
+};
+
+class ScenarioA : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ScenarioA, CompletesWithEveryObjectCoveredAndNoCollision) {
+  const Case& c = GetParam();
+  Outcome out =
+      RunSimcov("--scenario " + Scenario("a.yaml") + " --drones " +
+                std::to_string(c.drones) + " --k " + std::to_string(c.k) +
+                " --variant " + c.variant + " --seed 1 --max-sim-time 1800");
+  ExpectCompleted(out);
+  EXPECT_EQ(out.json.at("k").get<int>(), c.k);
+  EXPECT_EQ(out.json.at("variant").get<std::string>(), c.variant);
+}
+
+INSTANTIATE_TEST_SUITE_P(Missions, ScenarioA,
+                         ::testing::Values(Case{4, 2, "AD"}, Case{4, 2, "SB"},
+                                           Case{4, 1, "AD"}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return info.param.variant + "_k" +
+                                  std::to_string(info.param.k) + "_m" +
+                                  std::to_string(info.param.drones);
+                         });
+
+TEST(MissionE2EDeterminism, SameSeedGivesTheSameMission) {
+  const std::string args = "--scenario " + Scenario("a.yaml") +
+                           " --drones 4 --k 2 --variant AD --seed 5"
+                           " --max-sim-time 240";
+  Outcome first = RunSimcov(args);
+  Outcome second = RunSimcov(args);
+  ASSERT_TRUE(first.json.is_object()) << first.raw;
+  ASSERT_TRUE(second.json.is_object()) << second.raw;
+  for (auto* j : {&first.json, &second.json}) {
+    for (const char* key : {"wall_time_s", "sim_speed_factor", "uid",
+                            "started_at", "ended_at", "id"}) {
+      j->erase(key);
+    }
+  }
+  EXPECT_EQ(first.json.dump(1), second.json.dump(1));
+  // The mission really ran: every process took part and drones found
+  // buildings of the scenario.
+  EXPECT_EQ(first.json.at("drone_stats").size(), 4u);
+  EXPECT_GT(first.json.at("messages").at("delivered").get<int>(), 0);
+  EXPECT_DOUBLE_EQ(first.json.at("mission_time_s").get<double>(), 240);
+  int detected = 0;
+  for (const auto& object : first.json.at("objects")) {
+    detected += !object.at("detected_at_s").is_null();
+  }
+  EXPECT_GE(detected, 1);
+}
+
+TEST(MissionE2EBadInput, BadFlagsExitWithCode2) {
+  EXPECT_EQ(RunSimcov("--scenario " + Scenario("a.yaml") + " --k 9").exit_code,
+            2);
+  EXPECT_EQ(RunSimcov("--scenario " + Scenario("a.yaml") +
+                      " --drones 3 --k 2 --variant FP")
+                .exit_code,
+            2);
+  EXPECT_EQ(RunSimcov("--scenario /nonexistent.yaml").exit_code, 1);
+}
+
+}  // namespace
+}  // namespace simcov
