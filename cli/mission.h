@@ -27,7 +27,7 @@ struct MissionOptions {
   double comm_range_m = 0;       // broker range, metres; 0 = unlimited
   double max_sim_time_s = 3600;  // simulated-time limit, seconds
   double realtime = 0;           // pace: 0 = fast as possible, 1 = real time
-  double tick_s = 0.05;          // world tick, seconds
+  double tick_s = 0.1;           // world tick (control period), seconds
   // "covered": all objects covered (Sec. 5.1, the paper's experiments);
   // "explored": the area explored and every object covered (Sec. 3).
   std::string end = "covered";

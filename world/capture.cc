@@ -288,19 +288,29 @@ GroupResult CaptureValidator::Evaluate(
                                 achieved, req.delta_px_per_m,
                                 100 * config_.delta_tolerance));
   }
+  // Eq. 3 asks neighbouring images to overlap: the cameras in their order
+  // along the partition's width (P0 -> P1), each with the next. For k = 2
+  // that is the one pair; for k = 3 the outer two need not overlap by half.
+  std::vector<size_t> order(members.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const geo::Vec3 along = U.normalized();
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return along.dot(members[a].pose.position) <
+           along.dot(members[b].pose.position);
+  });
   r.min_overlap_fraction = 1;
-  for (size_t i = 0; i < members.size(); ++i) {
-    for (size_t j = i + 1; j < members.size(); ++j) {
-      const double ov = Overlap(members[i].pose, members[j].pose, P);
-      r.min_overlap_fraction = std::min(r.min_overlap_fraction, ov);
-      if (ov < config_.min_overlap_fraction) {
-        return fail(
-            CaptureOutcome::kLowOverlap,
-            absl::StrFormat("images of drones %d and %d overlap "
-                            "%.0f %%, need %.0f %%",
-                            members[i].drone_id, members[j].drone_id, 100 * ov,
-                            100 * config_.min_overlap_fraction));
-      }
+  for (size_t n = 0; n + 1 < order.size(); ++n) {
+    const CaptureMember& a = members[order[n]];
+    const CaptureMember& b = members[order[n + 1]];
+    const double ov = Overlap(a.pose, b.pose, P);
+    r.min_overlap_fraction = std::min(r.min_overlap_fraction, ov);
+    if (ov < config_.min_overlap_fraction) {
+      return fail(CaptureOutcome::kLowOverlap,
+                  absl::StrFormat("images of neighbouring drones %d and %d "
+                                  "overlap %.0f %%, need %.0f %%",
+                                  std::min(a.drone_id, b.drone_id),
+                                  std::max(a.drone_id, b.drone_id), 100 * ov,
+                                  100 * config_.min_overlap_fraction));
     }
   }
   // The surfaces behind the partition, seen by every camera at the planned

@@ -121,6 +121,30 @@ TEST_F(CaptureTest, RejectsTooLittleOverlap) {
   EXPECT_EQ(Covered(), 0);
 }
 
+TEST_F(CaptureTest, ThreeViewsNeedOverlapOnlyBetweenNeighbours) {
+  // k = 3 at 10 m, cameras 5 m apart: neighbours share 57 %, the outer two
+  // only 13 %. Eq. 3 asks for overlap between neighbouring images, so the
+  // group is valid (listed out of order on purpose).
+  CaptureRequest r = Request(0.7);
+  r.k = 3;
+  std::vector<CaptureMember> three = {{2, CameraPose{{15, 0, 10}, 0, 0}, r},
+                                      {1, CameraPose{{15, -5, 10}, 0, 0}, r},
+                                      {3, CameraPose{{15, 5, 10}, 0, 0}, r}};
+  GroupResult g = validator_->Evaluate(three, 1);
+  ASSERT_EQ(g.outcome, CaptureOutcome::kValid) << g.reason;
+  EXPECT_NEAR(g.min_overlap_fraction, (11.547 - 5) / 11.547, 0.01);
+  // A neighbouring pair 6 m apart shares 48 %: refused, naming that pair.
+  r.partition = {geo::Vec3(25, -0.5, 9), geo::Vec3(25, -2.5, 9),
+                 geo::Vec3(25, -2.5, 11), geo::Vec3(25, -0.5, 11)};
+  three = {{1, CameraPose{{15, -6, 10}, 0, 0}, r},
+           {2, CameraPose{{15, 0, 10}, 0, 0}, r},
+           {3, CameraPose{{15, 3, 10}, 0, 0}, r}};
+  g = validator_->Evaluate(three, 2);
+  EXPECT_EQ(g.outcome, CaptureOutcome::kLowOverlap) << g.reason;
+  EXPECT_NE(g.reason.find("drones 1 and 2"), std::string::npos) << g.reason;
+  EXPECT_NEAR(g.min_overlap_fraction, (11.547 - 6) / 11.547, 0.01);
+}
+
 TEST_F(CaptureTest, RejectsLowResolution) {
   const GroupResult r = validator_->Evaluate(Pair(10, 4, Request(3.5, 200)), 1);
   EXPECT_EQ(r.outcome, CaptureOutcome::kLowResolution) << r.reason;

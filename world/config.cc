@@ -1,5 +1,6 @@
 #include "world/config.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -55,9 +56,16 @@ int64_t WorldConfig::FrameIntervalTicks() const {
   return std::max<int64_t>(1, std::llround(ticks));
 }
 
+int WorldConfig::PhysicsSubsteps() const {
+  return std::max(
+      1, static_cast<int>(std::ceil(tick_s / max_physics_step_s - 1e-9)));
+}
+
 absl::Status WorldConfig::Validate() const {
   for (const absl::Status& s :
-       {Positive("tick_s", tick_s), Positive("camera_rate_hz", camera_rate_hz),
+       {Positive("tick_s", tick_s),
+        Positive("max_physics_step_s", max_physics_step_s),
+        Positive("camera_rate_hz", camera_rate_hz),
         NonNegative("depth_noise_stddev_m", depth_noise_stddev_m),
         Positive("max_range_m", max_range_m),
         Positive("safe_distance_m", safe_distance_m),

@@ -32,7 +32,11 @@ enum class MissionEnd {
 };
 
 struct WorldConfig {
-  double tick_s = 0.05;                 // simulated seconds per tick
+  double tick_s = 0.05;  // simulated seconds per tick
+  // Longest motion-integration step, seconds: a tick longer than this is
+  // integrated in equal sub-steps, so the control period (one command per
+  // drone per tick) can grow without coarsening motion and contact checks.
+  double max_physics_step_s = 0.05;
   double camera_rate_hz = 2;            // depth frames per simulated second
   int frame_width = 160;                // sampled columns of a depth frame
   int frame_height = 90;                // sampled rows of a depth frame
@@ -61,6 +65,8 @@ struct WorldConfig {
 
   // Ticks between two depth frames (>= 1).
   int64_t FrameIntervalTicks() const;
+  // Motion sub-steps per tick (>= 1), each tick_s / PhysicsSubsteps() long.
+  int PhysicsSubsteps() const;
   // Focal length at the sampled resolution, pixels.
   double SampledFocalPx() const {
     return camera_focal_px * frame_width / camera_width_px;

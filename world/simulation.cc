@@ -199,54 +199,9 @@ void Simulation::RenderFrames() {
   }
 }
 
-void Simulation::Step(const std::map<int, DroneCommand>& commands) {
-  if (over_) return;
+void Simulation::StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
+                             std::vector<uint8_t>& collided) {
   const int m = drone_count();
-  std::vector<Setpoint> setpoints(m);
-  std::map<std::string, std::vector<CaptureMember>> groups;
-  for (Drone& d : drones_) {
-    d.last_results.clear();
-    d.command_status = absl::OkStatus();
-    if (d.state.status == DroneStatus::kFailed) continue;
-    auto it = commands.find(d.state.id);
-    if (it == commands.end()) continue;
-    d.command_status = ValidateCommand(d.state.id, it->second);
-    if (!d.command_status.ok()) continue;
-    setpoints[d.state.id - 1] = it->second.setpoint;
-    if (it->second.camera_pitch) d.camera_pitch = *it->second.camera_pitch;
-    if (it->second.capture) {
-      ++d.captures;
-      groups[it->second.capture->group_id].push_back(
-          {d.state.id,
-           CameraPose{d.state.position_m, d.state.yaw, d.camera_pitch},
-           *it->second.capture});
-    }
-  }
-  // Captures of tick t are checked with the poses of tick t.
-  for (auto& [id, members] : groups) {
-    GroupResult r = validator_->Evaluate(members, tick_);
-    if (r.object_index >= 0 && r.object_index < scene_->object_count()) {
-      r.object_id = scene_->shapes()[r.object_index].id;
-    }
-    if (r.outcome == CaptureOutcome::kValid) {
-      ++counters_.groups_valid;
-      completed_groups_.insert(id);
-    } else {
-      ++counters_.groups_invalid;
-    }
-    for (const CaptureMember& mem : members) {
-      drones_[mem.drone_id - 1].last_results.push_back(r);
-    }
-    log_.push_back(std::move(r));
-  }
-  for (int s = 0; s < scene_->object_count(); ++s) {
-    if (progress_[s].completed_at_s < 0 &&
-        coverage_.ObjectFraction(s) >= config_.covered_fraction_done) {
-      progress_[s].completed_at_s = sim_time_s();
-    }
-  }
-  // Motion, then contact with geometry.
-  const double dt = config_.tick_s;
   const double r = config_.limits.radius_m;
   std::vector<geo::Vec3> before(m);
   for (Drone& d : drones_) {
@@ -308,12 +263,71 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
       d.motion.velocity_mps.setZero();
     }
     d.state.distance_flown_m += (d.motion.position_m - before[i]).norm();
+    if (d.colliding || blocked[i]) collided[i] = 1;
+  }
+}
+
+void Simulation::Step(const std::map<int, DroneCommand>& commands) {
+  if (over_) return;
+  const int m = drone_count();
+  std::vector<Setpoint> setpoints(m);
+  std::map<std::string, std::vector<CaptureMember>> groups;
+  for (Drone& d : drones_) {
+    d.last_results.clear();
+    d.command_status = absl::OkStatus();
+    if (d.state.status == DroneStatus::kFailed) continue;
+    auto it = commands.find(d.state.id);
+    if (it == commands.end()) continue;
+    d.command_status = ValidateCommand(d.state.id, it->second);
+    if (!d.command_status.ok()) continue;
+    setpoints[d.state.id - 1] = it->second.setpoint;
+    if (it->second.camera_pitch) d.camera_pitch = *it->second.camera_pitch;
+    if (it->second.capture) {
+      ++d.captures;
+      groups[it->second.capture->group_id].push_back(
+          {d.state.id,
+           CameraPose{d.state.position_m, d.state.yaw, d.camera_pitch},
+           *it->second.capture});
+    }
+  }
+  // Captures of tick t are checked with the poses of tick t.
+  for (auto& [id, members] : groups) {
+    GroupResult r = validator_->Evaluate(members, tick_);
+    if (r.object_index >= 0 && r.object_index < scene_->object_count()) {
+      r.object_id = scene_->shapes()[r.object_index].id;
+    }
+    if (r.outcome == CaptureOutcome::kValid) {
+      ++counters_.groups_valid;
+      completed_groups_.insert(id);
+    } else {
+      ++counters_.groups_invalid;
+    }
+    for (const CaptureMember& mem : members) {
+      drones_[mem.drone_id - 1].last_results.push_back(r);
+    }
+    log_.push_back(std::move(r));
+  }
+  for (int s = 0; s < scene_->object_count(); ++s) {
+    if (progress_[s].completed_at_s < 0 &&
+        coverage_.ObjectFraction(s) >= config_.covered_fraction_done) {
+      progress_[s].completed_at_s = sim_time_s();
+    }
+  }
+  // Motion and contact, in sub-steps of at most max_physics_step_s.
+  const int substeps = config_.PhysicsSubsteps();
+  const double dt = config_.tick_s / substeps;
+  std::vector<uint8_t> collided(m, 0);
+  for (int step = 0; step < substeps; ++step) {
+    StepPhysics(setpoints, dt, collided);
+  }
+  for (int i = 0; i < m; ++i) {
+    Drone& d = drones_[i];
+    if (d.state.status == DroneStatus::kFailed) continue;
     d.state.position_m = d.motion.position_m;
     d.state.velocity_mps = d.motion.velocity_mps;
     d.state.yaw = d.motion.yaw;
     d.state.yaw_rate = d.motion.yaw_rate;
-    d.state.status = (d.colliding || blocked[i]) ? DroneStatus::kCollided
-                                                 : DroneStatus::kAlive;
+    d.state.status = collided[i] ? DroneStatus::kCollided : DroneStatus::kAlive;
   }
   ++tick_;
   ApplyEvents();

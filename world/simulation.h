@@ -141,6 +141,11 @@ class Simulation {
   MissionStats Stats() const;
 
  private:
+  // One motion-integration step of `dt` seconds for every live drone, with
+  // contact against geometry and between drones; sets collided[i] for a
+  // drone in contact during the step.
+  void StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
+                   std::vector<uint8_t>& collided);
   struct Drone {
     DroneState state;
     MotionState motion;

@@ -167,6 +167,37 @@ TEST(SimulationTest, CollisionsAndSeparationAreCounted) {
   EXPECT_EQ(st.drone_collisions, 0);
 }
 
+TEST(SimulationTest, LongTicksAreIntegratedInPhysicsSubsteps) {
+  // One 0.2 s tick is four 0.05 s motion steps: the same path at the tick
+  // boundaries as four short ticks with the setpoint held.
+  WorldConfig fine;
+  WorldConfig coarse;
+  coarse.tick_s = 0.2;
+  EXPECT_EQ(fine.PhysicsSubsteps(), 1);
+  EXPECT_EQ(coarse.PhysicsSubsteps(), 4);
+  auto a = Make(WallScenario(), 1, fine);
+  auto b = Make(WallScenario(), 1, coarse);
+  double flown_a = 0;
+  for (int i = 0; i < 100; ++i) {
+    const Setpoint sp = Setpoint::Velocity({5, 1, 0.5}, 0.2);
+    b->Step({{1, DroneCommand{b->tick(), sp, std::nullopt}}});
+    for (int j = 0; j < 4; ++j) {
+      a->Step({{1, DroneCommand{a->tick(), sp, std::nullopt}}});
+    }
+    ASSERT_NEAR((a->drone(1).position_m - b->drone(1).position_m).norm(), 0,
+                1e-9)
+        << "tick " << i;
+    flown_a = a->drone(1).distance_flown_m;
+  }
+  EXPECT_NEAR(b->drone(1).distance_flown_m, flown_a, 1e-9);
+  // Contact is checked every sub-step: the drone stops at the wall at
+  // x = 25 instead of passing through it within one long tick.
+  EXPECT_EQ(b->Stats().collisions, 1);
+  EXPECT_LT(b->drone(1).position_m.x(), 25 - 0.5 + 1e-9);
+  EXPECT_GT(b->drone(1).position_m.x(), 25 - 0.5 - 0.3);
+  EXPECT_NEAR(b->sim_time_s(), 20, 1e-9);
+}
+
 TEST(SimulationTest, FramesAtCameraRateAndExplorationGrows) {
   auto sim = Make(WallScenario(), 1);
   EXPECT_TRUE(sim->frame_ready(1));  // tick 0

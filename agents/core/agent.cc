@@ -120,7 +120,10 @@ TickOutput Agent::Step(const TickInput& in) {
   Behave();
   MaybeHeartbeat();
 
-  if (tick_ - last_perceive_tick_ >= config_.perceive_period_ticks) {
+  // Perceive every new frame, at most every perceive_period_ticks; a tick
+  // without a frame does not use up the period.
+  if (in.frame_ready &&
+      tick_ - last_perceive_tick_ >= config_.perceive_period_ticks) {
     out.perceive = true;
     last_perceive_tick_ = tick_;
   }

@@ -34,6 +34,8 @@ struct TickInput {
   int64_t tick = 0;   // world tick t
   double time_s = 0;  // simulated time of tick t, s
   DroneState self;    // own state at tick t
+  // The world rendered a new depth frame at tick t (Perceive may be asked).
+  bool frame_ready = true;
   // Depth-frame detections, when a Perceive call finished since last tick.
   std::optional<PerceptionResult> perception;
   std::vector<Envelope> inbox;  // broker envelopes due at tick t

@@ -54,7 +54,7 @@ struct Config {
   double camera_focal_px = 1662.8;     // capture camera focal length, px
 
   // Observation (Sec. 4.5).
-  int perceive_period_ticks = 4;     // request a depth frame every N ticks
+  int perceive_period_ticks = 4;     // at most one Perceive per N ticks
   double detection_range_m = 40;     // detections farther away are ignored
   int min_detection_pixels = 50;     // smaller clusters are ignored
   double wall_distance_m = 6;        // fixed wall-following distance, m

@@ -573,11 +573,13 @@ absl::Status Runner::Run() {
     in.self.velocity_mps = FromProto(obs.state().velocity());
     in.self.yaw_rad = obs.state().yaw();
     in.self.alive = true;
+    in.frame_ready = obs.frame_ready();
     in.inbox = std::move(inbox_);
     inbox_.clear();
     std::vector<PerceptionResult> perceived;
     Collect(perceptions_, tick, perceived);
     if (!perceived.empty()) in.perception = perceived.back();
+
     Collect(abstracts_, tick, in.abstract_results);
     Collect(computes_, tick, in.compute_results);
     for (const v1::CaptureResult& r : obs.capture_results()) {
@@ -616,7 +618,6 @@ absl::Status Runner::Run() {
                     options_.config.id, in.time_s, out.capture->group_id,
                     out.capture->partition_id);
     }
-    if (!obs.frame_ready()) out.perceive = false;
     Dispatch(out, tick);
 
     v1::Up up;

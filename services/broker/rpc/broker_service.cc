@@ -92,7 +92,9 @@ absl::Status BrokerServiceImpl::RunStream(
         changed_.notify_all();
         return s;
       }
-      changed_.notify_all();
+      // Only the last submission of a tick completes it; waking every
+      // stream on each submission costs a futex storm per tick.
+      if (relay_.Complete(tick)) changed_.notify_all();
       changed_.wait(lock, [&] {
         return shutting_down_ || context->IsCancelled() ||
                relay_.Complete(tick);
