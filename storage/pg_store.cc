@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <utility>
 
 #include "absl/strings/ascii.h"
@@ -179,6 +180,48 @@ absl::Status ExecOk(PGconn* conn, const char* sql, const Params& params,
   return Exec(conn, sql, params, context).status();
 }
 
+// Prepared statements one session keeps (ListMissions' shapes: filter
+// combinations, cursors, limits and offsets).
+constexpr size_t kMaxPreparedStatements = 64;
+
+// Runs `sql` as a named prepared statement of this session, preparing it on
+// first use (`prepared` maps SQL text to statement name; `created` counts
+// the names handed out). Saves the parse and plan of every later call.
+absl::StatusOr<Result> ExecPrepared(
+    PGconn* conn, std::map<std::string, std::string>& prepared,
+    int64_t& created, const std::string& sql, const Params& params,
+    absl::string_view context) {
+  auto it = prepared.find(sql);
+  if (it == prepared.end()) {
+    if (prepared.size() >= kMaxPreparedStatements) {
+      // Bounded: start over rather than keep every statement ever seen.
+      if (absl::Status s =
+              ExecOk(conn, "DEALLOCATE ALL", Params(), "DEALLOCATE");
+          !s.ok()) {
+        return s;
+      }
+      prepared.clear();
+    }
+    std::string name = absl::StrCat("simcov_", ++created);
+    Result made(
+        PQprepare(conn, name.c_str(), sql.c_str(), params.size(), nullptr));
+    if (PQresultStatus(made.get()) != PGRES_COMMAND_OK) {
+      return CommandError(conn, made.get(),
+                          absl::StrCat(context, " (preparing)"));
+    }
+    it = prepared.emplace(sql, std::move(name)).first;
+  }
+  const std::vector<const char*> values = params.Pointers();
+  Result res(PQexecPrepared(conn, it->second.c_str(), params.size(),
+                            values.data(), nullptr, nullptr,
+                            /*resultFormat=*/0));
+  const ExecStatusType status = PQresultStatus(res.get());
+  if (status != PGRES_COMMAND_OK && status != PGRES_TUPLES_OK) {
+    return CommandError(conn, res.get(), context);
+  }
+  return res;
+}
+
 // Reads one result row, checking every value; the first bad value becomes a
 // DATA_LOSS status naming table, column, mission and value.
 class RowReader {
@@ -348,24 +391,26 @@ constexpr const char* kSummaryColumns =
     "m.mean_delta_px_per_m, s.name, m.run_index, "
     "(extract(epoch FROM m.started_at) * 1000000)::bigint, m.wall_time_s";
 
-MissionSummary ReadSummary(RowReader& r) {
+// Reads the kSummaryColumns starting at column `first`.
+MissionSummary ReadSummary(RowReader& r, int first = 0) {
+  const int c = first;
   MissionSummary s;
-  s.id = r.Integer<int64_t>(0);
-  s.uid = r.Text(1);
-  s.scenario = r.Text(2);
-  s.variant = r.EnumValue<Variant>(3, ParseVariant);
-  s.k = r.Integer<int>(4);
-  s.drones = r.Integer<int>(5);
-  s.seed = r.Integer<uint64_t>(6);
-  s.status = r.EnumValue<MissionStatus>(7, ParseMissionStatus);
-  s.completed = r.Bool(8);
-  s.mission_time_s = r.Double(9);
-  s.coverage_fraction = r.Double(10);
-  s.mean_delta_px_per_m = r.OptionalDouble(11);
-  s.study = r.OptionalText(12);
-  s.run_index = r.OptionalInteger<int>(13);
-  s.started_at = FromMicros(r.Integer<int64_t>(14));
-  s.wall_time_s = r.Double(15);
+  s.id = r.Integer<int64_t>(c + 0);
+  s.uid = r.Text(c + 1);
+  s.scenario = r.Text(c + 2);
+  s.variant = r.EnumValue<Variant>(c + 3, ParseVariant);
+  s.k = r.Integer<int>(c + 4);
+  s.drones = r.Integer<int>(c + 5);
+  s.seed = r.Integer<uint64_t>(c + 6);
+  s.status = r.EnumValue<MissionStatus>(c + 7, ParseMissionStatus);
+  s.completed = r.Bool(c + 8);
+  s.mission_time_s = r.Double(c + 9);
+  s.coverage_fraction = r.Double(c + 10);
+  s.mean_delta_px_per_m = r.OptionalDouble(c + 11);
+  s.study = r.OptionalText(c + 12);
+  s.run_index = r.OptionalInteger<int>(c + 13);
+  s.started_at = FromMicros(r.Integer<int64_t>(c + 14));
+  s.wall_time_s = r.Double(c + 15);
   return s;
 }
 
@@ -411,6 +456,23 @@ absl::Status MissionFilter::Validate() const {
   if (drones.has_value() && *drones < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("drones must be >= 1, got ", *drones));
+  }
+  if (before_id.has_value() && *before_id < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("before_id must be >= 1, got ", *before_id));
+  }
+  if (after_id.has_value() && *after_id < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("after_id must be >= 0, got ", *after_id));
+  }
+  if (before_id.has_value() && after_id.has_value()) {
+    return absl::InvalidArgumentError(
+        "before_id and after_id cannot both be set");
+  }
+  if ((before_id.has_value() || after_id.has_value()) && offset != 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("offset must be 0 with ",
+                     before_id ? "before_id" : "after_id", ", got ", offset));
   }
   return absl::OkStatus();
 }
@@ -473,6 +535,7 @@ absl::Status PgStore::ConfigureSession() {
 absl::Status PgStore::EnsureConnected() {
   if (PQstatus(conn_) == CONNECTION_OK) return absl::OkStatus();
   PQreset(conn_);
+  prepared_.clear();  // they belonged to the old session
   if (PQstatus(conn_) != CONNECTION_OK) {
     return absl::UnavailableError(
         absl::StrCat("lost the connection to PostgreSQL at ", Describe(), ": ",
@@ -1101,6 +1164,11 @@ absl::StatusOr<MissionRecord> PgStore::ReadMission(int64_t id) {
 
 absl::StatusOr<MissionPage> PgStore::ListMissions(const MissionFilter& f) {
   if (absl::Status s = f.Validate(); !s.ok()) return s;
+  // One statement, one round trip: the count of the matching missions (and
+  // of those newer than the page) and the page itself. The page's ids come
+  // from an index-only scan (the pkey, or an index starting with the
+  // filtered columns and ending in id), so a large offset skips index
+  // entries, not rows; only the page's own rows are read from the table.
   // The WHERE clause names only placeholders; the values go as parameters.
   std::vector<std::string> where;
   Params params;
@@ -1113,41 +1181,69 @@ absl::StatusOr<MissionPage> PgStore::ListMissions(const MissionFilter& f) {
   if (f.variant) bind("m.variant =", std::string(VariantName(*f.variant)), "");
   if (f.k) bind("m.k =", absl::StrCat(*f.k), "::integer");
   if (f.drones) bind("m.drones =", absl::StrCat(*f.drones), "::integer");
-  if (f.study) bind("s.name =", *f.study, "");
+  if (f.study) {
+    // A constant for the planner (an InitPlan), so the (study_id, id) index
+    // gives the page in id order.
+    params.Add(*f.study);
+    where.push_back(
+        absl::StrCat("m.study_id = (SELECT id FROM studies WHERE name = $",
+                     params.size(), ")"));
+  }
   if (f.since)
     bind("m.started_at >=", FormatTimestamp(*f.since), "::timestamptz");
-  const std::string from = absl::StrCat(
-      "FROM missions m LEFT JOIN studies s ON s.id = m.study_id",
-      where.empty() ? "" : " WHERE ", absl::StrJoin(where, " AND "));
+  const std::string filter =
+      where.empty() ? "true" : absl::StrJoin(where, " AND ");
+  // The page's position: missions newer than it (before_id) or than the
+  // cursor (after_id; the page's own rows are subtracted below).
+  std::string newer = "false";
+  std::string cursor = "true";
+  const char* direction = "DESC";
+  if (f.before_id) {
+    params.Add(absl::StrCat(*f.before_id));
+    newer = absl::StrCat("m.id >= $", params.size(), "::bigint");
+    cursor = absl::StrCat("m.id < $", params.size(), "::bigint");
+  } else if (f.after_id) {
+    params.Add(absl::StrCat(*f.after_id));
+    newer = absl::StrCat("m.id > $", params.size(), "::bigint");
+    cursor = newer;
+    direction = "ASC";  // the `limit` oldest of the newer ones
+  }
+  // limit and offset are validated integers written into the text, so that
+  // the prepared statement's plan knows them (a generic plan for
+  // "LIMIT $n OFFSET $m" assumes a tenth of the table and picks sorts and
+  // hash joins); every other value stays a parameter.
+  const std::string sql = absl::StrCat(
+      "SELECT t.total, t.newer, p.* FROM "
+      "(SELECT count(*) AS total, count(*) FILTER (WHERE ",
+      newer, ") AS newer FROM missions m WHERE ", filter,
+      ") t LEFT JOIN LATERAL (SELECT ", kSummaryColumns,
+      " FROM (SELECT m.id FROM missions m WHERE ", filter, " AND ", cursor,
+      " ORDER BY m.id ", direction, " LIMIT ", f.limit, " OFFSET ", f.offset,
+      ") page JOIN missions m ON m.id = page.id "
+      "LEFT JOIN studies s ON s.id = m.study_id) p ON true "
+      "ORDER BY p.id DESC");
 
   std::lock_guard lock(mutex_);
   if (absl::Status s = EnsureConnected(); !s.ok()) return s;
-  MissionPage page;
-  {
-    absl::StatusOr<Result> res =
-        Exec(conn_, absl::StrCat("SELECT count(*) ", from).c_str(), params,
-             "counting missions");
-    if (!res.ok()) return res.status();
-    absl::Status status;
-    RowReader r(*res, 0, "missions", 0, &status);
-    page.total = r.Integer<int64_t>(0);
-    if (!status.ok()) return status;
-  }
-  const int n = params.size();
-  params.Add(f.limit).Add(f.offset);
-  absl::StatusOr<Result> res =
-      Exec(conn_,
-           absl::StrCat("SELECT ", kSummaryColumns, " ", from,
-                        " ORDER BY m.id DESC LIMIT $", n + 1,
-                        "::integer OFFSET $", n + 2, "::integer")
-               .c_str(),
-           params, "listing missions");
+  absl::StatusOr<Result> res = ExecPrepared(
+      conn_, prepared_, statements_prepared_, sql, params, "listing missions");
   if (!res.ok()) return res.status();
+  MissionPage page;
   absl::Status status;
   for (int i = 0; i < res->rows(); ++i) {
     RowReader r(*res, i, "missions", 0, &status);
-    page.missions.push_back(ReadSummary(r));
+    if (i == 0) {
+      page.total = r.Integer<int64_t>(0);
+      page.newer = r.Integer<int64_t>(1);
+    }
+    // An empty page is one row of counts with a NULL mission.
+    if (!r.IsNull(2)) page.missions.push_back(ReadSummary(r, 2));
     if (!status.ok()) return status;
+  }
+  if (f.after_id) {
+    page.newer -= static_cast<int64_t>(page.missions.size());
+  } else if (!f.before_id) {
+    page.newer = f.offset;
   }
   return page;
 }

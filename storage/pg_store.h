@@ -3,7 +3,9 @@
 #ifndef SIMCOV_STORAGE_PG_STORE_H_
 #define SIMCOV_STORAGE_PG_STORE_H_
 
+#include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -72,6 +74,10 @@ class PgStore final : public Store {
   PgStoreOptions options_;
   pg_conn* conn_;     // owned
   std::mutex mutex_;  // serialises every use of conn_
+  // This session's prepared statements: SQL text -> statement name (cleared
+  // when the connection is re-established), and the names handed out.
+  std::map<std::string, std::string> prepared_;
+  int64_t statements_prepared_ = 0;
 };
 
 }  // namespace simcov::storage

@@ -307,6 +307,90 @@ TEST_F(PgStoreTest, ListMissionsFiltersPagesAndCounts) {
             absl::StatusCode::kInvalidArgument);
 }
 
+TEST_F(PgStoreTest, ListMissionsPagesByCursorLikeByOffset) {
+  // 23 missions, every third in study "s1"; pages of 5 walked by offset and
+  // by cursor, older and back newer, with and without a filter.
+  for (uint64_t seed = 0; seed < 23; ++seed) {
+    SampleShape shape;
+    shape.timelines = false;
+    MissionRecord r = MakeSampleMission(seed, shape);
+    if (seed % 3 == 0) r.study = "s1";
+    ASSERT_TRUE(store_->SaveMission(r).ok());
+  }
+  auto list = [&](const MissionFilter& f) {
+    absl::StatusOr<MissionPage> page = store_->ListMissions(f);
+    EXPECT_TRUE(page.ok()) << page.status();
+    return page.ok() ? *page : MissionPage{};
+  };
+  auto ids = [](const MissionPage& p) {
+    std::vector<int64_t> out;
+    for (const MissionSummary& m : p.missions) out.push_back(m.id);
+    return out;
+  };
+  for (const std::optional<std::string>& study :
+       {std::optional<std::string>(), std::optional<std::string>("s1")}) {
+    SCOPED_TRACE(study.value_or("all"));
+    MissionFilter by_offset;
+    by_offset.study = study;
+    by_offset.limit = 5;
+    const int64_t total = list(by_offset).total;
+    EXPECT_EQ(total, study ? 8 : 23);
+    std::vector<std::vector<int64_t>> pages;
+    for (by_offset.offset = 0; by_offset.offset < total;
+         by_offset.offset += 5) {
+      MissionPage p = list(by_offset);
+      EXPECT_EQ(p.newer, by_offset.offset);
+      pages.push_back(ids(p));
+    }
+    // Older, by cursor: the same pages, each knowing its offset.
+    MissionFilter by_cursor;
+    by_cursor.study = study;
+    by_cursor.limit = 5;
+    MissionPage p = list(by_cursor);
+    for (size_t i = 0; i < pages.size(); ++i) {
+      ASSERT_EQ(ids(p), pages[i]) << "page " << i;
+      EXPECT_EQ(p.total, total);
+      EXPECT_EQ(p.newer, static_cast<int64_t>(5 * i));
+      by_cursor.before_id = p.missions.back().id;
+      p = list(by_cursor);
+    }
+    EXPECT_TRUE(p.missions.empty());
+    EXPECT_EQ(p.newer, total);
+    // Newer, by cursor, from the last page back to the first.
+    by_cursor.before_id.reset();
+    by_cursor.after_id = 0;  // the oldest page: newer than nothing
+    p = list(by_cursor);
+    EXPECT_EQ(ids(p).size(), 5u);
+    EXPECT_EQ(p.newer, total - 5);
+    by_cursor.after_id = pages.back().front();
+    for (size_t i = pages.size() - 1; i-- > 0;) {
+      p = list(by_cursor);
+      ASSERT_EQ(ids(p), pages[i]) << "page " << i;
+      EXPECT_EQ(p.newer, static_cast<int64_t>(5 * i));
+      by_cursor.after_id = p.missions.front().id;
+    }
+    p = list(by_cursor);
+    EXPECT_TRUE(p.missions.empty());
+    EXPECT_EQ(p.newer, 0);
+  }
+
+  MissionFilter both;
+  both.before_id = 5;
+  both.after_id = 1;
+  EXPECT_EQ(store_->ListMissions(both).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  MissionFilter with_offset;
+  with_offset.before_id = 5;
+  with_offset.offset = 5;
+  absl::Status s = store_->ListMissions(with_offset).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("offset"), std::string::npos) << s;
+  MissionFilter zero;
+  zero.before_id = 0;
+  EXPECT_EQ(store_->ListMissions(zero).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 TEST_F(PgStoreTest, StudySummaryAndResume) {
   // Cell (A, AD, k=2, m=8): mission times t0..t2; one more incomplete run.
   std::vector<double> times;

@@ -15,8 +15,9 @@
 
 namespace simcov::storage {
 
-// Filters of ListMissions; every unset field matches everything. Values are
-// bound as statement parameters, never pasted into SQL.
+// Filters of ListMissions; every unset field matches everything. Filter
+// values and cursors are bound as statement parameters, never pasted into
+// SQL (limit and offset, validated integers, are part of the statement).
 struct MissionFilter {
   std::optional<std::string> scenario;  // scenario name, exact
   std::optional<Variant> variant;
@@ -26,6 +27,13 @@ struct MissionFilter {
   std::optional<Timestamp> since;    // started_at >= since
   int limit = 50;                    // rows per page, 1..10000
   int offset = 0;                    // rows skipped, >= 0
+  // Keyset paging (at most one of the two, and only with offset 0): the
+  // page of the `limit` missions just older than mission `before_id`
+  // (id < before_id), or just newer than mission `after_id` (id > after_id);
+  // either way listed newest first. Unlike a large offset, costs the same on
+  // every page.
+  std::optional<int64_t> before_id;  // >= 1
+  std::optional<int64_t> after_id;   // >= 0
 
   absl::Status Validate() const;
 };
@@ -52,6 +60,10 @@ struct MissionSummary {
 
 struct MissionPage {
   int64_t total = 0;  // rows matching the filter, ignoring limit/offset
+  // The page's offset: rows matching the filter that are newer than its
+  // first row (with before_id/after_id counted; otherwise the offset asked
+  // for).
+  int64_t newer = 0;
   std::vector<MissionSummary> missions;  // newest (highest id) first
 };
 

@@ -4,7 +4,12 @@
 // query mix and in total.
 //
 //   bench_dashboard [--missions 10000] [--clients 16] [--requests 400]
-//                   [--db-connections 4]
+//                   [--db-connections 4] [--no-deep-page] [--cursor]
+//                   [--no-vacuum]
+//
+// After loading, the tables are vacuumed and analysed, as autovacuum does
+// within a minute of the load on any real database (--no-vacuum measures
+// the state just after the load instead: no statistics, no visibility map).
 #include <httplib.h>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "nlohmann/json.hpp"
 #include "services/dashboard/server.h"
 #include "services/dashboard/testing/sample_data.h"
 #include "storage/pg_store.h"
@@ -50,6 +56,8 @@ void Print(const char* name, const std::vector<double>& ms) {
 int main(int argc, char** argv) {
   int missions = 10000, clients = 16, requests = 400, connections = 4;
   bool deep_page = true;
+  bool cursor = false;
+  bool vacuum = true;
   CLI::App app{"dashboard /api/missions latency under concurrent clients"};
   app.add_option("--missions", missions, "stored missions")
       ->capture_default_str();
@@ -61,7 +69,12 @@ int main(int argc, char** argv) {
                  "the dashboard's database connections")
       ->capture_default_str();
   app.add_flag("--deep-page,!--no-deep-page", deep_page,
-               "include the offset-4950 query in the mix");
+               "include the page-100 query in the mix");
+  app.add_flag("--cursor", cursor,
+               "ask for page 100 by cursor (before=ID, as the page does) "
+               "instead of offset=4950");
+  app.add_flag("--vacuum,!--no-vacuum", vacuum,
+               "VACUUM (ANALYZE) after loading, as autovacuum would");
   CLI11_PARSE(app, argc, argv);
 
   const std::string conninfo =
@@ -104,6 +117,16 @@ int main(int argc, char** argv) {
   }
   std::printf("stored %d missions in %.1f s\n", missions,
               std::chrono::duration<double>(Clock::now() - load_start).count());
+  if (vacuum) {
+    for (const char* table : {"missions", "studies"}) {
+      absl::StatusOr<std::string> done = simcov::storage::testing::ExecSql(
+          conninfo, std::string("VACUUM (ANALYZE) ") + table);
+      if (!done.ok()) {
+        std::fprintf(stderr, "%s\n", done.status().ToString().c_str());
+        return 1;
+      }
+    }
+  }
 
   simcov::dashboard::DashboardOptions options;
   options.listen = "127.0.0.1:0";
@@ -119,24 +142,47 @@ int main(int argc, char** argv) {
   }
   std::thread serving([&] { (void)server.Serve(); });
 
+  // Page 100 by cursor: page 99's next_before, as the page follows it.
+  std::string page_100 = "/api/missions?offset=4950";
+  if (cursor) {
+    httplib::Client c("127.0.0.1", *port);
+    httplib::Result r = c.Get("/api/missions?offset=4900");
+    if (!r || r->status != 200) {
+      std::fprintf(stderr, "cannot read page 99\n");
+      server.Stop();
+      serving.join();
+      return 1;
+    }
+    page_100 = "/api/missions?before=" +
+               nlohmann::json::parse(r->body)["next_before"].dump();
+  }
+
   // The table's queries: first page, a filtered cell, a deep page, a study.
   std::vector<std::pair<const char*, std::string>> kQueries = {
       {"first page (50)", "/api/missions"},
       {"scenario+variant+k+drones",
        "/api/missions?scenario=A&variant=SB&k=2&drones=4"},
-      {"page 100 (offset 4950)", "/api/missions?offset=4950"},
+      {cursor ? "page 100 (before=, cursor)" : "page 100 (offset 4950)",
+       page_100},
       {"study, second page", "/api/missions?study=paper&offset=50"},
   };
   if (!deep_page) kQueries.erase(kQueries.begin() + 2);
   std::vector<std::vector<std::vector<double>>> ms(
       clients, std::vector<std::vector<double>>(kQueries.size()));
   std::atomic<int> errors = 0;
-  // Warm-up: open the pool's connections, fill caches.
+  // Warm-up: open every connection of the pool (concurrent requests; one
+  // client would only ever use one), fill caches.
   {
-    httplib::Client warm("127.0.0.1", *port);
-    for (int i = 0; i < 20; ++i) {
-      for (const auto& q : kQueries) (void)warm.Get(q.second.c_str());
+    std::vector<std::thread> warm;
+    for (int c = 0; c < std::max(clients, connections); ++c) {
+      warm.emplace_back([&] {
+        httplib::Client client("127.0.0.1", *port);
+        for (int i = 0; i < 5; ++i) {
+          for (const auto& q : kQueries) (void)client.Get(q.second.c_str());
+        }
+      });
     }
+    for (std::thread& t : warm) t.join();
   }
   const auto start = Clock::now();
   std::vector<std::thread> threads;
@@ -167,9 +213,10 @@ int main(int argc, char** argv) {
   serving.join();
 
   std::printf(
-      "\n/api/missions over %d missions, %d concurrent keep-alive clients, "
+      "\n/api/missions over %d missions%s, %d concurrent keep-alive clients, "
       "%d database connections\n",
-      missions, clients, connections);
+      missions, vacuum ? " (vacuumed)" : " (just loaded)", clients,
+      connections);
   std::printf("%-44s %7s %8s %8s %8s %8s\n", "query", "n", "p50 ms", "p90 ms",
               "p99 ms", "max ms");
   std::vector<double> all;

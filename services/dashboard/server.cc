@@ -5,10 +5,13 @@
 #include <httplib.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/socket.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <thread>
 #include <utility>
 
@@ -42,6 +45,11 @@ StorePool::Opener PgStoreOpener(std::string conninfo) {
   };
 }
 
+// Requests one keep-alive connection may carry before the server closes it.
+constexpr size_t kKeepAliveMaxRequests = 1000;
+// Connections the kernel queues for accept().
+constexpr int kListenBacklog = 128;
+
 struct DashboardServer::Impl {
   Impl(const DashboardOptions& o, StorePool::Opener opener)
       : options(o), pool(std::move(opener), o.db_connections), api(pool) {}
@@ -55,6 +63,15 @@ struct DashboardServer::Impl {
     // TCP_NODELAY, Nagle's algorithm and the client's delayed ACK add
     // about 40 ms to every keep-alive request.
     server.set_tcp_nodelay(true);
+    // httplib closes a keep-alive connection after 5 requests by default;
+    // the reconnects cost a handshake each and, with httplib's listen
+    // backlog of 5, a burst of them can wait a 1 s SYN retransmission.
+    server.set_keep_alive_max_count(kKeepAliveMaxRequests);
+    // Remember the listening socket, to deepen its backlog after binding.
+    server.set_socket_options([this](socket_t sock) {
+      httplib::default_socket_options(sock);
+      listen_socket = sock;
+    });
     server.Get(R"(/.*)", [this](const httplib::Request& req,
                                 httplib::Response& res) { Handle(req, res); });
     auto not_allowed = [](const httplib::Request& req, httplib::Response& res) {
@@ -123,6 +140,7 @@ struct DashboardServer::Impl {
   Api api;
   httplib::Server server;
   std::atomic<bool> stop_requested = false;  // Stop() was called
+  socket_t listen_socket = INVALID_SOCKET;   // set by Bind()
   std::atomic<bool> serving = false;         // inside Serve()
 };
 
@@ -151,6 +169,14 @@ absl::StatusOr<int> DashboardServer::Bind() {
     return absl::UnavailableError(
         absl::StrCat("cannot listen on ", impl_->options.listen,
                      " (address in use or not local)"));
+  }
+  // httplib listens with a backlog of 5: a sixth connection arriving at once
+  // (a browser opens six) would wait for a 1 s SYN retransmission. Listening
+  // again on the bound socket only changes the backlog.
+  if (impl_->listen_socket != INVALID_SOCKET &&
+      ::listen(impl_->listen_socket, kListenBacklog) != 0) {
+    spdlog::warn("cannot raise the listen backlog to {}: {}", kListenBacklog,
+                 std::strerror(errno));
   }
   return bound;
 }

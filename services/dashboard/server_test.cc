@@ -99,6 +99,37 @@ TEST_F(ServerTest, ListsFiltersAndPagesStoredMissions) {
   ASSERT_EQ(body["missions"].size(), 2u);
   EXPECT_EQ(body["missions"][0]["id"], ids_[1]);
 
+  // By cursor: pages of 4 and 2, older, then back newer.
+  std::tie(status, body) = Get("/api/missions?limit=4");
+  ASSERT_EQ(status, 200);
+  EXPECT_TRUE(body["prev_after"].is_null());
+  ASSERT_EQ(body["next_before"], ids_[2]);
+  std::tie(status, body) =
+      Get("/api/missions?limit=4&before=" + body["next_before"].dump());
+  ASSERT_EQ(status, 200) << body;
+  ASSERT_EQ(body["missions"].size(), 2u);
+  EXPECT_EQ(body["missions"][0]["id"], ids_[1]);
+  EXPECT_EQ(body["missions"][1]["id"], ids_[0]);
+  EXPECT_EQ(body["offset"], 4);
+  EXPECT_EQ(body["total"], 6);
+  EXPECT_TRUE(body["next_before"].is_null());
+  ASSERT_EQ(body["prev_after"], ids_[1]);
+  std::tie(status, body) =
+      Get("/api/missions?limit=4&after=" + body["prev_after"].dump());
+  ASSERT_EQ(status, 200) << body;
+  ASSERT_EQ(body["missions"].size(), 4u);
+  EXPECT_EQ(body["missions"][0]["id"], ids_[5]);
+  EXPECT_EQ(body["missions"][3]["id"], ids_[2]);
+  EXPECT_EQ(body["offset"], 0);
+  EXPECT_TRUE(body["prev_after"].is_null());
+  std::tie(status, body) = Get("/api/missions?study=paper&limit=2&before=" +
+                               std::to_string(ids_[2]));
+  ASSERT_EQ(status, 200) << body;
+  EXPECT_EQ(body["total"], 3);
+  EXPECT_EQ(body["offset"], 1);
+  ASSERT_EQ(body["missions"].size(), 2u);
+  EXPECT_EQ(body["missions"][0]["id"], ids_[1]);
+
   // A hostile value is only a value.
   std::tie(status, body) =
       Get("/api/missions?scenario=%27%3B%20DROP%20TABLE%20missions%3B%20--");
@@ -108,8 +139,10 @@ TEST_F(ServerTest, ListsFiltersAndPagesStoredMissions) {
 }
 
 TEST_F(ServerTest, BadParametersAre400) {
-  for (const char* query : {"k=zero", "variant=XY", "drones=0", "limit=5000",
-                            "offset=-2", "since=soon", "colour=red"}) {
+  for (const char* query :
+       {"k=zero", "variant=XY", "drones=0", "limit=5000", "offset=-2",
+        "since=soon", "colour=red", "before=0", "after=x", "offset=5&before=3",
+        "after=2&before=9"}) {
     auto [status, body] = Get(std::string("/api/missions?") + query);
     EXPECT_EQ(status, 400) << query;
     const std::string name =

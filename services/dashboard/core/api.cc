@@ -127,7 +127,7 @@ absl::StatusOr<storage::MissionFilter> ParseMissionFilter(
   };
   if (!CheckNames(params,
                   {"scenario", "variant", "k", "drones", "study", "since",
-                   "limit", "offset"},
+                   "limit", "offset", "before", "after"},
                   error)) {
     return absl::InvalidArgumentError(error->message);
   }
@@ -165,6 +165,30 @@ absl::StatusOr<storage::MissionFilter> ParseMissionFilter(
     if (name == "drones") filter.drones = *value;
     if (name == "limit") filter.limit = *value;
     if (name == "offset") filter.offset = *value;
+  }
+  // Keyset cursors: mission ids (the next_before / prev_after of a page).
+  for (const char* name : {"before", "after"}) {
+    const std::string* v = Param(params, name);
+    if (v == nullptr) continue;
+    const int64_t lo = std::string_view(name) == "before" ? 1 : 0;
+    std::optional<int64_t> id = ParseInteger<int64_t>(*v, lo, INT64_MAX);
+    if (!id) {
+      return fail(name, absl::StrCat("parameter '", name,
+                                     "' must be a mission id, an integer in [",
+                                     lo, ", ", INT64_MAX, "], got '", *v, "'"));
+    }
+    (std::string_view(name) == "before" ? filter.before_id : filter.after_id) =
+        *id;
+  }
+  if (filter.before_id && filter.after_id) {
+    return fail("after",
+                "parameters 'before' and 'after' cannot be combined; give one");
+  }
+  if ((filter.before_id || filter.after_id) && filter.offset != 0) {
+    return fail("offset",
+                absl::StrCat("parameter 'offset' cannot be combined with '",
+                             filter.before_id ? "before" : "after",
+                             "' (a cursor already says where the page is)"));
   }
   if (const std::string* v = Param(params, "since")) {
     // A date (midnight UTC) or an RFC 3339 time.
@@ -329,9 +353,26 @@ ApiResponse Api::ListMissions(const QueryParams& params) {
   for (const storage::MissionSummary& m : page->missions) {
     missions.push_back(SummaryJson(m));
   }
+  const int64_t shown = static_cast<int64_t>(page->missions.size());
+  // Cursors of the neighbouring pages: before=next_before is the older page,
+  // after=prev_after the newer one; null when there is none.
+  json next_before = nullptr;
+  json prev_after = nullptr;
+  if (shown > 0 && page->newer + shown < page->total) {
+    next_before = page->missions.back().id;
+  }
+  if (page->newer > 0) {
+    if (shown > 0) {
+      prev_after = page->missions.front().id;
+    } else if (filter->before_id) {
+      prev_after = *filter->before_id - 1;  // every mission from `before` on
+    }
+  }
   return {200, json{{"total", page->total},
-                    {"offset", filter->offset},
+                    {"offset", page->newer},
                     {"limit", filter->limit},
+                    {"next_before", std::move(next_before)},
+                    {"prev_after", std::move(prev_after)},
                     {"missions", std::move(missions)}}};
 }
 

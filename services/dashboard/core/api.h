@@ -2,9 +2,14 @@
 // path and its decoded query parameters in, an HTTP status and a JSON body
 // out. server.cc only moves bytes between cpp-httplib and this.
 //
-//   GET
-//   /api/missions?scenario=&variant=&k=&drones=&study=&since=&limit=&offset=
-//       {total, offset, limit, missions: [summary, ...]}, newest first
+//   GET /api/missions?scenario=&variant=&k=&drones=&study=&since=&limit=
+//                     &offset=&before=&after=
+//       {total, offset, limit, next_before, prev_after,
+//        missions: [summary, ...]}, newest first. Pages by keyset cursor:
+//       before=ID is the page just older than mission ID, after=ID the one
+//       just newer; next_before / prev_after are the neighbours' cursors
+//       (null at either end) and offset the page's position. offset=N
+//       pages still work; cursors and a non-zero offset do not combine.
 //   GET /api/missions/{id}
 //       ToJson(record, kFull) (what `simcov missions show --json` prints),
 //       plus "scene" (the area and the footprints the map draws, from the

@@ -47,7 +47,9 @@ class FakeStore final : public storage::Store {
     std::lock_guard lock(state_->mutex);
     if (state_->down) return Down();
     state_->last_filter = f;
+    // PgStore's semantics: newest first, keyset cursors, the page's offset.
     storage::MissionPage page;
+    std::vector<const MissionRecord*> matching;  // newest first
     for (auto it = state_->missions.rbegin(); it != state_->missions.rend();
          ++it) {
       const MissionRecord& r = *it;
@@ -57,11 +59,30 @@ class FakeStore final : public storage::Store {
           (f.study && r.study != *f.study)) {
         continue;
       }
-      ++page.total;
-      if (page.total <= f.offset ||
-          static_cast<int>(page.missions.size()) >= f.limit) {
-        continue;
+      matching.push_back(&r);
+    }
+    page.total = static_cast<int64_t>(matching.size());
+    size_t first = static_cast<size_t>(f.offset);
+    if (f.before_id) {
+      first = 0;
+      while (first < matching.size() && matching[first]->id >= *f.before_id) {
+        ++first;
       }
+    } else if (f.after_id) {
+      size_t newer = 0;
+      while (newer < matching.size() && matching[newer]->id > *f.after_id) {
+        ++newer;
+      }
+      first = newer > static_cast<size_t>(f.limit)
+                  ? newer - static_cast<size_t>(f.limit)
+                  : 0;
+    }
+    page.newer = static_cast<int64_t>(first);
+    for (size_t i = first; i < matching.size() &&
+                           static_cast<int>(page.missions.size()) < f.limit &&
+                           (!f.after_id || matching[i]->id > *f.after_id);
+         ++i) {
+      const MissionRecord& r = *matching[i];
       storage::MissionSummary s;
       s.id = r.id;
       s.uid = r.uid;
@@ -198,6 +219,80 @@ TEST_F(ApiTest, FilterNarrowsAndPages) {
   EXPECT_EQ(r.body["missions"][0]["id"], 3);
 }
 
+TEST_F(ApiTest, PagesByCursorBothWays) {
+  // Ids 5..1, pages of 2: [5 4] [3 2] [1].
+  ApiResponse first = Get("/api/missions", {{"limit", "2"}});
+  ASSERT_EQ(first.status, 200) << first.body;
+  EXPECT_EQ(first.body["offset"], 0);
+  EXPECT_EQ(first.body["next_before"], 4);
+  EXPECT_TRUE(first.body["prev_after"].is_null());
+
+  ApiResponse second = Get("/api/missions", {{"limit", "2"}, {"before", "4"}});
+  ASSERT_EQ(second.status, 200) << second.body;
+  ASSERT_TRUE(state_->last_filter.has_value());
+  EXPECT_EQ(state_->last_filter->before_id, 4);
+  EXPECT_FALSE(state_->last_filter->after_id.has_value());
+  ASSERT_EQ(second.body["missions"].size(), 2u);
+  EXPECT_EQ(second.body["missions"][0]["id"], 3);
+  EXPECT_EQ(second.body["missions"][1]["id"], 2);
+  EXPECT_EQ(second.body["offset"], 2);
+  EXPECT_EQ(second.body["total"], 5);
+  EXPECT_EQ(second.body["next_before"], 2);
+  EXPECT_EQ(second.body["prev_after"], 3);
+
+  ApiResponse last = Get("/api/missions", {{"limit", "2"}, {"before", "2"}});
+  ASSERT_EQ(last.status, 200) << last.body;
+  ASSERT_EQ(last.body["missions"].size(), 1u);
+  EXPECT_EQ(last.body["missions"][0]["id"], 1);
+  EXPECT_EQ(last.body["offset"], 4);
+  EXPECT_TRUE(last.body["next_before"].is_null());
+  EXPECT_EQ(last.body["prev_after"], 1);
+
+  ApiResponse back = Get("/api/missions", {{"limit", "2"}, {"after", "1"}});
+  ASSERT_EQ(back.status, 200) << back.body;
+  EXPECT_EQ(state_->last_filter->after_id, 1);
+  ASSERT_EQ(back.body["missions"].size(), 2u);
+  EXPECT_EQ(back.body["missions"][0]["id"], 3);  // newest first, as always
+  EXPECT_EQ(back.body["missions"][1]["id"], 2);
+  EXPECT_EQ(back.body["offset"], 2);
+  EXPECT_EQ(back.body["prev_after"], 3);
+
+  // Past the oldest: empty, with a way back to what was there.
+  ApiResponse beyond = Get("/api/missions", {{"limit", "2"}, {"before", "1"}});
+  ASSERT_EQ(beyond.status, 200) << beyond.body;
+  EXPECT_TRUE(beyond.body["missions"].empty());
+  EXPECT_TRUE(beyond.body["next_before"].is_null());
+  EXPECT_EQ(beyond.body["prev_after"], 0);
+
+  // Offset pages carry cursors too, so a client can switch to them.
+  ApiResponse by_offset =
+      Get("/api/missions", {{"limit", "2"}, {"offset", "2"}});
+  ASSERT_EQ(by_offset.status, 200) << by_offset.body;
+  EXPECT_EQ(by_offset.body["next_before"], 2);
+  EXPECT_EQ(by_offset.body["prev_after"], 3);
+}
+
+TEST_F(ApiTest, CursorsCannotBeCombined) {
+  ApiResponse both = Get("/api/missions", {{"before", "4"}, {"after", "1"}});
+  EXPECT_EQ(both.status, 400) << both.body;
+  EXPECT_EQ(both.body["parameter"], "after");
+  ApiResponse with_offset =
+      Get("/api/missions", {{"before", "4"}, {"offset", "10"}});
+  EXPECT_EQ(with_offset.status, 400) << with_offset.body;
+  EXPECT_EQ(with_offset.body["parameter"], "offset");
+  EXPECT_NE(with_offset.body["error"].get<std::string>().find("'before'"),
+            std::string::npos);
+  ApiResponse after_offset =
+      Get("/api/missions", {{"after", "4"}, {"offset", "10"}});
+  EXPECT_EQ(after_offset.status, 400) << after_offset.body;
+  EXPECT_EQ(after_offset.body["parameter"], "offset");
+  EXPECT_FALSE(state_->last_filter.has_value()) << "the store was queried";
+  // offset=0 (or blank) is no offset.
+  EXPECT_EQ(Get("/api/missions", {{"before", "4"}, {"offset", "0"}}).status,
+            200);
+  EXPECT_EQ(Get("/api/missions", {{"after", ""}, {"before", "4"}}).status, 200);
+}
+
 TEST_F(ApiTest, BlankParametersMeanNoFilter) {
   ApiResponse r = Get("/api/missions", {{"scenario", ""},
                                         {"variant", ""},
@@ -205,7 +300,9 @@ TEST_F(ApiTest, BlankParametersMeanNoFilter) {
                                         {"drones", ""},
                                         {"study", ""},
                                         {"limit", ""},
-                                        {"offset", ""}});
+                                        {"offset", ""},
+                                        {"before", ""},
+                                        {"after", ""}});
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(r.body["total"], 5);
 }
@@ -238,7 +335,11 @@ INSTANTIATE_TEST_SUITE_P(
                       BadParam{"limit", "1001"}, BadParam{"offset", "-1"},
                       BadParam{"offset", "1e3"}, BadParam{"since", "yesterday"},
                       BadParam{"since", "2026-13-45"}, BadParam{"sort", "id"},
-                      BadParam{"varient", "AD"}));
+                      BadParam{"varient", "AD"}, BadParam{"before", "0"},
+                      BadParam{"before", "-5"}, BadParam{"before", "x"},
+                      BadParam{"before", "9223372036854775808"},
+                      BadParam{"after", "-1"}, BadParam{"after", "1.5"},
+                      BadParam{"after_id", "3"}));
 
 TEST_F(ApiTest, RepeatedParameterIs400) {
   ApiResponse r = Get("/api/missions", {{"k", "1"}, {"k", "2"}});

@@ -1,6 +1,7 @@
 // The dashboard page: hash routes over the JSON API (/api/missions,
 // /api/missions/{id}, /api/studies, /api/studies/{name}/summary).
-//   #/missions?variant=AD&k=2&offset=50   missions table
+//   #/missions?variant=AD&k=2&before=950  missions table (pages by cursor:
+//                                         before=ID older, after=ID newer)
 //   #/missions/17                         one mission
 //   #/studies                             studies
 //   #/studies/NAME                        one study's summary (Fig. 6)
@@ -121,7 +122,7 @@
       `${first}–${last} of ${page.total} matching missions (newest first; click a heading to sort this page)`;
     $("#page-info").textContent = `page ${Math.floor(page.offset / page.limit) + 1} of ${Math.max(1, Math.ceil(page.total / page.limit))}`;
     $("#page-prev").disabled = page.offset === 0;
-    $("#page-next").disabled = last >= page.total;
+    $("#page-next").disabled = page.next_before === null;
   }
 
   function goMissions(changes) {
@@ -136,16 +137,22 @@
   $("#filters").addEventListener("submit", (ev) => {
     ev.preventDefault();
     const form = ev.target;
-    const changes = { offset: "" };
+    const changes = { offset: "", before: "", after: "" };
     for (const name of FILTERS) changes[name] = form.elements[name].value.trim();
     if (changes.limit === "50") changes.limit = "";
     goMissions(changes);
   });
   $("#filters").addEventListener("reset", () => { setTimeout(() => { location.hash = "#/missions"; }, 0); });
+  // Pages by cursor (the API's next_before / prev_after): the same cost on
+  // page 100 as on page 1. Going back to the first page drops the cursor,
+  // so it shows the newest missions, including any stored meanwhile.
   $("#page-prev").addEventListener("click", () => {
-    goMissions({ offset: Math.max(0, page.offset - page.limit) || "" });
+    const first = page.offset <= page.limit || page.prev_after === null;
+    goMissions({ offset: "", before: "", after: first ? "" : page.prev_after });
   });
-  $("#page-next").addEventListener("click", () => { goMissions({ offset: page.offset + page.limit }); });
+  $("#page-next").addEventListener("click", () => {
+    goMissions({ offset: "", after: "", before: page.next_before });
+  });
   for (const th of document.querySelectorAll("#missions-table th")) {
     th.addEventListener("click", () => {
       sort = { key: th.dataset.key, dir: sort.key === th.dataset.key ? -sort.dir : 1 };
