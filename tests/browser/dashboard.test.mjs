@@ -5,7 +5,7 @@
 // its charts. Screenshots go to the directory in $SCREENSHOT_DIR (default
 // the current one).
 //
-//   DASHBOARD_URL=http://127.0.0.1:8080 EXPECT_MISSIONS=12 \
+//   DASHBOARD_URL=http://127.0.0.1:8080 EXPECT_MISSIONS=13 REAL_MISSION_ID=13 \
 //     node tests/browser/dashboard.test.mjs
 import assert from "node:assert/strict";
 import { mkdtempSync, rmSync } from "node:fs";
@@ -15,6 +15,8 @@ import { chromium } from "playwright-core";
 
 const url = process.env.DASHBOARD_URL;
 const expected = Number(process.env.EXPECT_MISSIONS || "0");
+// A mission flown by `simcov run` (the newest): the mission view is checked on it.
+const realMission = process.env.REAL_MISSION_ID ? Number(process.env.REAL_MISSION_ID) : null;
 const shots = process.env.SCREENSHOT_DIR || ".";
 const executablePath = process.env.CHROMIUM || "/usr/bin/chromium";
 if (!url) {
@@ -77,34 +79,68 @@ try {
   const down = (await columnTexts(9)).map(Number);
   assert.deepEqual(down, [...times].reverse(), "descending mission time");
 
-  step = "pages";
+  step = "pages (by cursor)";
+  // (The page may still be sorted by another column: cursors are ids.)
+  const oldest = (ids) => Math.min(...ids.map(Number));
+  const newest = (ids) => Math.max(...ids.map(Number));
   await page.goto(`${url}/#/missions?limit=5`);
   await page.waitForFunction(() =>
     document.querySelectorAll("#missions-table tbody tr.mission-row").length === 5);
   const firstPage = await columnTexts(1);
   await page.click("#page-next");
-  await page.waitForFunction(() => location.hash.includes("offset=5"));
+  await page.waitForFunction((last) => location.hash.includes(`before=${last}`),
+    oldest(firstPage));
   await page.waitForFunction((first) =>
     document.querySelector("#missions-table tbody tr.mission-row td")?.textContent !== first, firstPage[0]);
   const secondPage = await columnTexts(1);
   assert.ok(secondPage.every((id) => !firstPage.includes(id)), "second page holds other missions");
-  assert.ok(Math.max(...secondPage.map(Number)) < Math.min(...firstPage.map(Number)), "older on page 2");
+  assert.ok(newest(secondPage) < oldest(firstPage), "older on page 2");
+  assert.match(await page.textContent("#missions-count"), new RegExp(`^6–${5 + secondPage.length} of ${total} `));
+  if (total > 10) {
+    await page.click("#page-next");
+    await page.waitForFunction((last) => location.hash.includes(`before=${last}`),
+      oldest(secondPage));
+    await page.waitForFunction(() => /^11–/.test(document.querySelector("#missions-count").textContent));
+    const thirdPage = await columnTexts(1);
+    assert.ok(newest(thirdPage) < oldest(secondPage), "older on page 3");
+    await page.click("#page-prev");
+    await page.waitForFunction((first) => location.hash.includes(`after=${first}`), newest(thirdPage));
+    await page.waitForFunction(() => /^6–/.test(document.querySelector("#missions-count").textContent));
+    assert.deepEqual(await columnTexts(1), secondPage, "back to page 2");
+  }
+  await page.click("#page-prev");
+  await page.waitForFunction(() => /^1–5 of/.test(document.querySelector("#missions-count").textContent));
+  assert.deepEqual(await columnTexts(1), firstPage, "back to the first page");
+  assert.ok(!(await page.evaluate(() => location.hash)).includes("after="), "the first page has no cursor");
+  assert.equal(await page.isDisabled("#page-prev"), true, "no newer page than the first");
 
   step = "a mission view draws the map, the timeline and the role bars";
   await page.goto(`${url}/#/missions`);
   await page.waitForSelector("#missions-table tbody tr.mission-row");
+  if (realMission !== null) {
+    assert.equal(Number(await rows().first().getAttribute("data-id")), realMission,
+      "the flown mission is the newest row");
+  }
   await rows().first().click();
   await page.waitForSelector("#map path.trajectory");
   const mission = await page.evaluate(async () => {
     const id = location.hash.split("/").pop();
     return (await fetch(`/api/missions/${id}`)).json();
   });
+  if (realMission !== null) {
+    assert.equal(mission.id, realMission, "the mission view shows the flown mission");
+    assert.ok(mission.scene && mission.scene.objects.length > 0, "the flown mission carries its scene");
+  }
   const paths = await page.$$eval("#map path.trajectory", (ps) => ps.map((p) => ({
     drone: p.getAttribute("data-drone"), stroke: p.getAttribute("stroke"), d: p.getAttribute("d"),
   })));
   assert.equal(paths.length, mission.drones, "one path per drone");
   assert.equal(new Set(paths.map((p) => p.stroke)).size, mission.drones, "a colour per drone");
   assert.ok(paths.every((p) => p.d.split("L").length > 10), "paths have their samples");
+  for (const p of paths) {
+    const samples = mission.trajectories.filter((t) => String(t.drone_id) === p.drone).length;
+    assert.equal(p.d.split("L").length, samples, `drone ${p.drone}: a vertex per trajectory sample`);
+  }
   if (mission.scene) {
     assert.equal(await page.locator("#map polygon.building").count(), mission.scene.objects.length,
       "one polygon per building");

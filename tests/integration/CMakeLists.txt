@@ -1,9 +1,12 @@
 # Cross-component tests over real processes.
 
 # The dashboard in headless Chromium (tests/browser): a throwaway
-# PostgreSQL with sample missions, the simcov-dashboard binary, and
-# tests/browser/dashboard.test.mjs driving /usr/bin/chromium through
-# playwright-core. Screenshots land in this binary directory.
+# PostgreSQL with 12 sample missions (table, filter, sort, paging and study
+# checks) and one mission flown by `simcov run` (scenario A, m = 4, k = 2,
+# every service and agent as its own process), the simcov-dashboard binary,
+# and tests/browser/dashboard.test.mjs driving /usr/bin/chromium through
+# playwright-core; its mission view is checked on the flown mission.
+# Screenshots land in this binary directory.
 set(SIMCOV_BROWSER_DIR ${SIMCOV_SOURCE_DIR}/tests/browser)
 add_executable(dashboard_fixture ${SIMCOV_BROWSER_DIR}/dashboard_fixture.cc)
 target_link_libraries(
@@ -20,14 +23,17 @@ add_test(
   COMMAND
     dashboard_fixture --dashboard $<TARGET_FILE:simcov-dashboard> --scenario
     ${SIMCOV_SOURCE_DIR}/scenarios/a.yaml --scenario
-    ${SIMCOV_SOURCE_DIR}/scenarios/b.yaml --missions 12 -- node
+    ${SIMCOV_SOURCE_DIR}/scenarios/b.yaml --missions 12 --simcov
+    $<TARGET_FILE:simcov> --fly ${SIMCOV_SOURCE_DIR}/scenarios/a.yaml
+    --fly-drones 4 --fly-k 2 --log-dir
+    ${CMAKE_CURRENT_BINARY_DIR}/dashboard-flight-logs -- node
     ${SIMCOV_BROWSER_DIR}/dashboard.test.mjs)
 set_tests_properties(
   dashboard_browser_test
   PROPERTIES ENVIRONMENT
-             "EXPECT_MISSIONS=12;SCREENSHOT_DIR=${CMAKE_CURRENT_BINARY_DIR}"
+             "EXPECT_MISSIONS=13;SCREENSHOT_DIR=${CMAKE_CURRENT_BINARY_DIR}"
              FIXTURES_REQUIRED dashboard_browser_node_modules
              LABELS "postgres;browser"
-             TIMEOUT 300)
+             TIMEOUT 600)
 
 add_subdirectory(compose)

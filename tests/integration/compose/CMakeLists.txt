@@ -16,9 +16,19 @@ set_tests_properties(
   deployment_dockerfile_lint PROPERTIES FIXTURES_REQUIRED
   dashboard_browser_node_modules LABELS deployment)
 
-# compose_commands_test.py (every compose service's command and environment
-# as local processes, one mission through them, found through the dashboard
-# API) is not registered yet: it needs `simcov run` to complete a mission,
-# which it does not do yet. Run it by hand with
-#   dashboard_fixture --missions 0 -- python3 compose_commands_test.py \
+# Every compose service's exact command and environment as local processes
+# (host names mapped to 127.0.0.1, a throwaway PostgreSQL for the postgres
+# service), one mission of the cli service's default command through them,
+# completed and found through the dashboard API. By hand:
+#   build/bin/dashboard_fixture --missions 0 -- python3 \
+#     tests/integration/compose/compose_commands_test.py \
 #     docker/docker-compose.yml build/bin . build/compose-logs
+add_test(
+  NAME deployment_compose_commands
+  COMMAND
+    dashboard_fixture --missions 0 -- python3
+    ${CMAKE_CURRENT_SOURCE_DIR}/compose_commands_test.py
+    ${SIMCOV_SOURCE_DIR}/docker/docker-compose.yml $<TARGET_FILE_DIR:simcov>
+    ${SIMCOV_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/logs)
+set_tests_properties(deployment_compose_commands
+                     PROPERTIES LABELS "deployment;postgres" TIMEOUT 300)

@@ -6,11 +6,13 @@ the compose host names mapped to 127.0.0.1 (every SERVICE:PORT and the
 0.0.0.0:PORT a service listens on become 127.0.0.1:<free port>), the
 image's paths mapped to the build tree (/usr/local/bin -> BIN_DIR on PATH,
 /usr/share/simcov/scenarios -> the source's scenarios/), and the postgres
-service replaced by the throwaway database in $SIMCOV_TEST_DB. Services
-start in depends_on order, each once its dependencies pass their own
-compose health check (run as a local command too). Then the cli service's
-default command runs one mission against them, and the mission must be
-found through the dashboard's JSON API.
+service replaced by the throwaway database in $SIMCOV_TEST_DB, and a var/
+of the test's own (SIMCOV_VAR_DIR, the containers' own filesystem) so that
+nothing is started in or flushed from anyone else's. Services start in
+depends_on order, each once its dependencies pass their own compose health
+check (run as a local command too). Then the cli service's default command
+runs one mission against them; it must complete, and it must be found
+through the dashboard's JSON API with what the cli asked for.
 
   compose_commands_test.py COMPOSE_FILE BIN_DIR SOURCE_DIR LOG_DIR
 """
@@ -27,7 +29,7 @@ import urllib.request
 import yaml
 
 HEALTH_TIMEOUT_S = 60
-MISSION_TIMEOUT_S = 900
+MISSION_TIMEOUT_S = 240  # wall seconds; the default mission takes ~30 s
 
 
 def fail(message):
@@ -80,6 +82,8 @@ def main():
     if not test_db:
         fail("SIMCOV_TEST_DB must hold the test database's conninfo")
     os.makedirs(log_dir, exist_ok=True)
+    var_dir = os.path.join(log_dir, "var")
+    os.makedirs(var_dir, exist_ok=True)
     with open(compose_file) as f:
         compose = interpolate_all(yaml.safe_load(f), {})
     services = compose["services"]
@@ -108,6 +112,7 @@ def main():
     def environment_of(name):
         env = dict(os.environ)
         env["PATH"] = bin_dir + os.pathsep + env.get("PATH", "")
+        env["SIMCOV_VAR_DIR"] = var_dir
         for k, v in env_dict(services[name].get("environment")).items():
             if v.startswith(("postgresql://", "postgres://")) and "@postgres" in v:
                 v = test_db  # the postgres service is the test database
@@ -196,13 +201,20 @@ def main():
             if dep != "postgres" and dep not in procs:
                 fail(f"cli depends on {dep}, which is not running")
         print(f"running {cli[0]}: {' '.join(command_of(cli[0]))}")
-        run = subprocess.run(command_of(cli[0]), env=environment_of(cli[0]),
-                             capture_output=True, text=True, timeout=MISSION_TIMEOUT_S)
+        started = time.time()
+        try:
+            run = subprocess.run(command_of(cli[0]), env=environment_of(cli[0]),
+                                 capture_output=True, text=True,
+                                 timeout=MISSION_TIMEOUT_S)
+        except subprocess.TimeoutExpired as e:
+            fail(f"the mission did not end within {MISSION_TIMEOUT_S} s:\n"
+                 f"{e.stdout or ''}\n{e.stderr or ''}")
         with open(os.path.join(log_dir, "cli.log"), "w") as f:
             f.write(run.stdout + run.stderr)
         if run.returncode != 0:
             fail(f"the mission failed ({run.returncode}):\n{run.stdout}\n{run.stderr}")
         print(run.stdout)
+        print(f"mission ended after {time.time() - started:.0f} s: {run.stderr.strip()}")
 
         dashboard = [n for n in order if "simcov-dashboard" in " ".join(command_of(n))]
         if len(dashboard) != 1:
@@ -221,11 +233,24 @@ def main():
                      f"the cli ran {env_name} = {cli_env[env_name]}")
         if mission["variant"] != cli_env["SIMCOV_VARIANT"]:
             fail(f"stored variant {mission['variant']}, ran {cli_env['SIMCOV_VARIANT']}")
+        if str(mission["seed"]) != cli_env["SIMCOV_SEED"]:
+            fail(f"stored seed {mission['seed']}, ran {cli_env['SIMCOV_SEED']}")
+        with open(cli_env["SIMCOV_SCENARIO"]) as f:
+            scenario = yaml.safe_load(f)["name"]
+        if mission["scenario"] != scenario:
+            fail(f"stored scenario {mission['scenario']}, ran {scenario} "
+                 f"({cli_env['SIMCOV_SCENARIO']})")
+        if mission["status"] != "completed" or not mission["completed"]:
+            fail(f"the stored mission did not complete: status {mission['status']}")
         with urllib.request.urlopen(f"http://{address}/api/missions/{mission['id']}") as r:
             detail = json.load(r)
+        if detail["uid"] != mission["uid"]:
+            fail(f"mission detail {detail['uid']} does not match the listing {mission['uid']}")
         drones = {s["drone_id"] for s in detail["trajectories"]}
         if len(drones) != mission["drones"]:
             fail(f"trajectories of {len(drones)} drones, expected {mission['drones']}")
+        if not any(c["valid"] for c in detail["captures"]):
+            fail("the completed mission has no valid capture")
         print(f"mission {mission['id']} ({mission['uid']}) found through the dashboard: "
               f"status {mission['status']}, mission time {mission['mission_time_s']:.1f} s")
     finally:
