@@ -262,6 +262,10 @@ absl::Status MissionOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("--tick must be in (0, 1] seconds, got ", tick_s));
   }
+  if (!(covered_fraction > 0 && covered_fraction <= 1)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--covered-fraction must be in (0, 1], got ", covered_fraction));
+  }
   if (end != "covered" && end != "explored") {
     return absl::InvalidArgumentError(
         absl::StrCat("--end must be 'covered' or 'explored', got '", end, "'"));
@@ -298,6 +302,7 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
                            {"max_sim_time_s", o.max_sim_time_s},
                            {"realtime", o.realtime},
                            {"tick_s", o.tick_s},
+                           {"covered_fraction", o.covered_fraction},
                            {"end", o.end}};
   // The scene travels with the mission so that viewers can draw it.
   absl::StatusOr<world::ScenarioSpec> spec =
@@ -333,6 +338,7 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
   load.set_seed(o.seed);
   load.mutable_config()->set_tick_s(o.tick_s);
   load.mutable_config()->set_max_sim_time_s(o.max_sim_time_s);
+  load.mutable_config()->set_covered_fraction_done(o.covered_fraction);
   load.mutable_config()->set_mission_end(
       o.end == "explored" ? v1::MISSION_END_COVERED_AND_EXPLORED
                           : v1::MISSION_END_ALL_OBJECTS_COVERED);

@@ -28,6 +28,9 @@ struct MissionOptions {
   double max_sim_time_s = 3600;  // simulated-time limit, seconds
   double realtime = 0;           // pace: 0 = fast as possible, 1 = real time
   double tick_s = 0.1;           // world tick (control period), seconds
+  // An object counts as covered once this fraction of its walls and roof
+  // (world truth, 0.5 m cells) was captured, (0, 1].
+  double covered_fraction = 0.99;
   // "covered": all objects covered (Sec. 5.1, the paper's experiments);
   // "explored": the area explored and every object covered (Sec. 3).
   std::string end = "covered";

@@ -98,7 +98,11 @@ void AddRunCommand(CLI::App& app) {
   run->add_option("--max-sim-time", m.max_sim_time_s,
                   "simulated-time limit, seconds")
       ->capture_default_str();
-  run->add_option("--tick", m.tick_s, "world tick, seconds")
+  run->add_option("--tick", m.tick_s, "world tick (control period), seconds")
+      ->capture_default_str();
+  run->add_option("--covered-fraction", m.covered_fraction,
+                  "an object is covered once this fraction of its surface "
+                  "was captured (0..1]")
       ->capture_default_str();
   run->add_option("--end", m.end,
                   "covered (all objects covered) or explored (and the area "

@@ -19,6 +19,9 @@ double Clamp(double v, double lo, double hi) {
 // The ascent ends when the object's visible face lies this far below the
 // camera for three frames: the camera looks over the roof, m.
 constexpr double kRoofClearanceM = 1.0;
+// A drone this close (horizontally) to a known footprint and above its
+// roof keeps min_separation_m above the roof, metres.
+constexpr double kRoofMarginM = 1.5;
 
 // Peers on a collision course within this range and time are avoided.
 constexpr double kAvoidRangeM = 30;
@@ -116,6 +119,7 @@ TickOutput Agent::Step(const TickInput& in) {
   RunBidderTimers();
   RunMemberTimers();
   RunLedgers();
+  AdoptOrphans();
   RunAuctioneer();
   Behave();
   MaybeHeartbeat();
@@ -305,7 +309,7 @@ void Agent::OnBid(DroneId from, const Bid& m) {
 
 void Agent::OnDecision(DroneId from, const Decision& m) {
   if (!m.object_footprint.empty()) {
-    obstacles_.SetFootprint(m.object_id, m.object_footprint);
+    obstacles_.SetFootprint(m.object_id, m.object_footprint, m.object_height_m);
   }
   if (team_ && team_->auction_id == m.auction_id) {
     // A repeated decision: acknowledge again (the first ack may be lost).
@@ -458,9 +462,11 @@ void Agent::OnAnnouncement(DroneId from, const ObjectAnnouncement& m) {
   k.detected_tick = m.detected_tick;
   k.center_m = m.center_m;
   k.radius_m = m.radius_m;
+  k.announced_tick = tick_;
   if (m.model) {
     k.has_model = true;
-    obstacles_.SetFootprint(m.object_id, m.model->footprint);
+    k.model = m.model;
+    obstacles_.SetFootprint(m.object_id, m.model->footprint, m.model->height_m);
   }
   // One object is observed once: the earlier detection keeps it.
   if (observation_ && observation_->object_id != m.object_id) {
@@ -547,7 +553,8 @@ void Agent::HandleServiceResults(const TickInput& in) {
     KnownObject& k = known_[observation_->object_id];
     k.has_model = true;
     Extent(r.model.footprint, k.center_m, k.radius_m);
-    obstacles_.SetFootprint(observation_->object_id, r.model.footprint);
+    obstacles_.SetFootprint(observation_->object_id, r.model.footprint,
+                            r.model.height_m);
     AnnounceOwn(observation_->object_id, false);
     observation_->phase = ObservePhase::kCompute;
     observation_->request_id = 0;
@@ -563,6 +570,26 @@ void Agent::HandleServiceResults(const TickInput& in) {
         continue;
       }
       observation_->plan = r.plan;
+      continue;
+    }
+    if (auto adopt = adopt_requests_.find(r.request_id);
+        adopt != adopt_requests_.end()) {
+      const ObjectId id = adopt->second;
+      adopt_requests_.erase(adopt);
+      auto k = known_.find(id);
+      if (!r.ok || r.plan.partitions.empty() || k == known_.end() ||
+          !k->second.model) {
+        adopted_.erase(id);  // try again at the next check
+        continue;
+      }
+      ObjectBook book;
+      book.id = id;
+      book.model = *k->second.model;
+      book.plan = r.plan;
+      book.state.assign(book.plan.partitions.size(), ItemState::kFree);
+      book_[id] = std::move(book);
+      AnnounceOwn(id, false);
+      next_request_tick_ = std::min(next_request_tick_, tick_);
       continue;
     }
     if (auction_ && phase_ == AuctionPhase::kReplan &&
@@ -1232,6 +1259,50 @@ void Agent::MarkProgress(TeamLedger& ledger, int progress) {
   }
 }
 
+void Agent::AdoptOrphans() {
+  if (config_.variant == Variant::kFP) return;  // fixed teams keep their own
+  if (tick_ % config_.Ticks(config_.message_period_s) != 0) return;
+  const int64_t silent = config_.Ticks(config_.member_timeout_s);
+  // The lowest-id drone still heard takes an orphan over, so that one
+  // drone (with a consistent view, exactly one) plans it again.
+  DroneId lowest = config_.id;
+  for (const auto& [id, p] : peers_) {
+    if (tick_ - p.heard_tick <= silent) lowest = std::min(lowest, id);
+  }
+  for (auto it = known_.begin(); it != known_.end();) {
+    const ObjectId id = it->first;
+    KnownObject& k = it->second;
+    const DroneId owner = AnnouncerOf(id);
+    const auto peer = peers_.find(owner);
+    const bool failed = owner != config_.id && peer != peers_.end() &&
+                        tick_ - peer->second.heard_tick > silent;
+    if (!failed || book_.contains(id) || adopted_.contains(id) ||
+        (observation_ && observation_->object_id == id)) {
+      ++it;
+      continue;
+    }
+    if (!k.model) {
+      // Observed by a drone that failed before abstracting it: forget it so
+      // that it is detected and observed again.
+      obstacles_.Remove(id);
+      it = known_.erase(it);
+      continue;
+    }
+    // Still in the owner's book when it fell silent (owners announce their
+    // book every few seconds; a covered object is announced no more).
+    const bool pending =
+        k.announced_tick + config_.Ticks(6 * config_.message_period_s) >=
+        peer->second.heard_tick;
+    if (pending && lowest == config_.id) {
+      adopted_.insert(id);
+      const RequestId request = next_request_++;
+      adopt_requests_[request] = id;
+      out_->compute_requests.push_back({request, id, *k.model, config_.k, 1});
+    }
+    ++it;
+  }
+}
+
 void Agent::RunLedgers() {
   for (auto it = ledgers_.begin(); it != ledgers_.end();) {
     TeamLedger& ledger = it->second;
@@ -1485,9 +1556,10 @@ geo::Vec2 Agent::HoldHorizontal(const geo::Vec2& at) const {
   return v;
 }
 
-void Agent::AddSeparation(geo::Vec3& v) const {
-  const double keep_m =
-      config_.min_separation_m + 0.5 * config_.separation_margin_m;
+void Agent::AddSeparation(geo::Vec3& v, double keep_m) const {
+  if (keep_m < 0) {
+    keep_m = config_.min_separation_m + 0.5 * config_.separation_margin_m;
+  }
   // Look ahead: a peer on a collision course (closest approach of the
   // relative motion within kAvoidHorizonS closer than the keep distance)
   // is avoided before it is near, since two drones closing at twice the
@@ -1518,10 +1590,21 @@ void Agent::AddSeparation(geo::Vec3& v) const {
     if (closing > 0) v.head<2>() -= closing * toward;
     v.head<2>() += right * (0.5 * config_.cruise_speed_mps);
   }
-  v.head<2>() = SeparateVelocity(
-      v.head<2>(), Xy(self_.position_m), PeerPositions(),
-      config_.min_separation_m + 0.5 * config_.separation_margin_m,
-      config_.cruise_speed_mps);
+  v.head<2>() =
+      SeparateVelocity(v.head<2>(), Xy(self_.position_m), PeerPositions(),
+                       keep_m, config_.cruise_speed_mps);
+  // Never descend onto a known roof: a drone that crossed a building
+  // before its footprint was known (paths are planned in the plane, and the
+  // one it is over no longer blocks it) stays min_separation_m above the
+  // roof until it is clear of the footprint.
+  const double z = self_.position_m.z();
+  const std::optional<double> roof =
+      obstacles_.HeightUnder(Xy(self_.position_m), kRoofMarginM);
+  if (roof && std::isfinite(*roof) && z > *roof - kRoofMarginM) {
+    const double floor = *roof + config_.min_separation_m;
+    v.z() = std::max(v.z(), Clamp(floor - z, -config_.climb_speed_mps,
+                                  config_.climb_speed_mps));
+  }
 }
 
 void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
@@ -1537,6 +1620,21 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
     // Peers hovering nearby (at their viewpoints, waiting) are obstacles
     // too: go around them rather than push past.
     std::vector<geo::Polygon> convex = obstacles_.Convex();
+    // Objects detected (by this drone or a peer) whose footprint is not
+    // known yet: the extent estimate of their announcement, as an octagon.
+    // Their height is unknown, so they are not flown over either.
+    for (const auto& [id, k] : known_) {
+      if (k.has_model || !(k.radius_m > 0) || obstacles_.HasFootprint(id)) {
+        continue;
+      }
+      geo::Polygon octagon;
+      const double r = k.radius_m / std::cos(kPi / 8);
+      for (int i = 0; i < 8; ++i) {
+        const double a = kPi / 8 + i * kPi / 4;
+        octagon.push_back(k.center_m + r * geo::Vec2(std::cos(a), std::sin(a)));
+      }
+      convex.push_back(std::move(octagon));
+    }
     for (const auto& [id, p] : peers_) {
       if (tick_ - p.heard_tick > config_.Ticks(2 * config_.message_period_s) ||
           p.velocity_mps.norm() > config_.arrive_speed_mps ||
@@ -1570,10 +1668,18 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
       sp.yaw_rad = yaw_rad;
       return;
     }
-    // Final approach: proportional, still keeping clear of peers.
+    // Final approach: proportional, still keeping clear of peers. The
+    // margin beyond min_separation_m gives way to the viewpoint: a teammate
+    // holding a neighbouring viewpoint 3.3 m away must not keep this drone
+    // 4 m off its own one.
     geo::Vec3 v = 1.2 * (target - self_.position_m);
     if (v.norm() > 2.5) v *= 2.5 / v.norm();
-    AddSeparation(v);
+    double keep_m =
+        config_.min_separation_m + 0.5 * config_.separation_margin_m;
+    for (const geo::Vec2& peer : PeerPositions()) {
+      keep_m = std::min(keep_m, (peer - goal).norm() - 0.1);
+    }
+    AddSeparation(v, std::max(keep_m, config_.min_separation_m + 0.05));
     sp.mode = MotionSetpoint::Mode::kVelocity;
     sp.velocity_mps = v;
     sp.yaw_rad = yaw_rad;

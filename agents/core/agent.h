@@ -89,6 +89,8 @@ class Agent {
   int own_objects() const { return static_cast<int>(book_.size()); }
   // Partitions this drone captured as a team member (successful groups).
   int captures() const { return captures_; }
+  // Where the drone last planned to fly to (for logs), m.
+  const geo::Vec3& nav_target() const { return nav_target_; }
   int64_t tick() const { return tick_; }
   const DroneState& state() const { return self_; }
 
@@ -100,6 +102,8 @@ class Agent {
     geo::Vec2 center_m = geo::Vec2::Zero();
     double radius_m = 0;
     bool has_model = false;
+    std::optional<geo::ObjectModel> model;  // from the announcement
+    int64_t announced_tick = -1;            // last announcement heard
   };
   struct Peer {
     geo::Vec3 position_m = geo::Vec3::Zero();
@@ -224,6 +228,9 @@ class Agent {
   void RunMemberTimers();
   void RunAuctioneer();
   void RunLedgers();
+  // Takes over the objects of an announcer that fell silent (failed) while
+  // they were still in its book; forgets its objects without a model.
+  void AdoptOrphans();
   void Behave();
   void MaybeHeartbeat();
 
@@ -291,7 +298,8 @@ class Agent {
   void ObserveStep();
   void Hover();
   std::vector<geo::Vec2> PeerPositions() const;
-  void AddSeparation(geo::Vec3& v) const;
+  // keep_m < 0: min_separation_m + half the separation margin.
+  void AddSeparation(geo::Vec3& v, double keep_m = -1) const;
   // Horizontal velocity back to `at` (at most 1 m/s), m/s.
   geo::Vec2 HoldHorizontal(const geo::Vec2& at) const;
 
@@ -318,6 +326,8 @@ class Agent {
   std::deque<Envelope> self_queue_;
   std::map<DroneId, Peer> peers_;
   std::map<ObjectId, KnownObject> known_;
+  std::map<RequestId, ObjectId> adopt_requests_;  // Compute for orphans
+  std::set<ObjectId> adopted_;  // orphans taken over (or being planned)
   std::optional<PerceptionResult> last_perception_;
 
   // Explore.

@@ -165,18 +165,48 @@ std::vector<geo::Vec2> PlanPath(const geo::Vec2& start, const geo::Vec2& goal,
   return path;
 }
 
-void ObstacleMap::SetFootprint(long long id, const geo::Polygon& footprint) {
+void ObstacleMap::SetFootprint(long long id, const geo::Polygon& footprint,
+                               double height_m) {
   geo::Polygon hull = ConvexHull(footprint);
   if (hull.size() < 3) return;
+  if (!(height_m > 0)) height_m = std::numeric_limits<double>::infinity();
   for (auto& f : footprints_) {
     if (f.id == id) {
       f.hull = std::move(hull);
+      f.height_m = height_m;
       ++version_;
       return;
     }
   }
-  footprints_.push_back({id, std::move(hull)});
+  footprints_.push_back({id, std::move(hull), height_m});
   ++version_;
+}
+
+void ObstacleMap::Remove(long long id) {
+  if (std::erase_if(footprints_,
+                    [id](const Footprint& f) { return f.id == id; }) > 0) {
+    ++version_;
+  }
+}
+
+bool ObstacleMap::HasFootprint(long long id) const {
+  for (const auto& f : footprints_) {
+    if (f.id == id) return true;
+  }
+  return false;
+}
+
+std::optional<double> ObstacleMap::HeightUnder(const geo::Vec2& p,
+                                               double margin_m) const {
+  std::optional<double> tallest;
+  for (const auto& f : footprints_) {
+    if (!geo::PointInPolygon(f.hull, p) &&
+        geo::DistanceToBoundary(f.hull, p) > margin_m) {
+      continue;
+    }
+    if (!tallest || f.height_m > *tallest) tallest = f.height_m;
+  }
+  return tallest;
 }
 
 void ObstacleMap::AddPoint(const geo::Vec2& p, double radius_m) {

@@ -5,6 +5,8 @@
 #ifndef SIMCOV_AGENTS_CORE_NAVIGATION_H_
 #define SIMCOV_AGENTS_CORE_NAVIGATION_H_
 
+#include <limits>
+#include <optional>
 #include <vector>
 
 #include "world/geometry.h"
@@ -39,11 +41,23 @@ std::vector<geo::Vec2> PlanPath(const geo::Vec2& start, const geo::Vec2& goal,
 // announcements and decisions, and points where its camera saw something.
 class ObstacleMap {
  public:
-  // Adds or replaces the footprint of object `id`.
-  void SetFootprint(long long id, const geo::Polygon& footprint);
+  // Adds or replaces the footprint of object `id`, `height_m` tall
+  // (infinite when the height is not known yet).
+  void SetFootprint(long long id, const geo::Polygon& footprint,
+                    double height_m = std::numeric_limits<double>::infinity());
   // Adds a seen point of an obstacle or object of radius `radius_m`;
   // merged with a known point nearer than `radius_m`.
   void AddPoint(const geo::Vec2& p, double radius_m);
+
+  // The tallest known object whose footprint hull is within `margin_m` of
+  // `p` (horizontally), metres; nullopt when none is. Infinite for an
+  // object of unknown height.
+  std::optional<double> HeightUnder(const geo::Vec2& p, double margin_m) const;
+
+  // Forgets the footprint of object `id` (if any).
+  void Remove(long long id);
+  // Whether the footprint of object `id` is known.
+  bool HasFootprint(long long id) const;
 
   // Convex obstacles: footprint hulls and octagons around seen points.
   std::vector<geo::Polygon> Convex() const;
@@ -54,6 +68,7 @@ class ObstacleMap {
   struct Footprint {
     long long id;
     geo::Polygon hull;
+    double height_m;
   };
   struct Point {
     geo::Vec2 p;

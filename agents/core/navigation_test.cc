@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace simcov::agent {
 namespace {
 
@@ -112,6 +114,24 @@ TEST(ObstacleMapTest, MergesNearPointsAndVersionsChanges) {
   // The octagon circumscribes the point's radius.
   const geo::Polygon oct = map.Convex()[1];
   EXPECT_GE(geo::DistanceToBoundary(oct, {10, 0}), 2 - 1e-9);
+}
+
+TEST(ObstacleMapTest, HeightUnderIsTheTallestFootprintNearby) {
+  ObstacleMap map;
+  EXPECT_FALSE(map.HeightUnder({0, 0}, 1.5).has_value());
+  map.SetFootprint(1, geo::BoxFootprint({0, 0}, {10, 10}, 0), 10);
+  map.SetFootprint(2, geo::BoxFootprint({8, 0}, {4, 4}, 0), 25);
+  map.SetFootprint(3, geo::BoxFootprint({-30, 0}, {4, 4}, 0));  // unknown
+  EXPECT_DOUBLE_EQ(*map.HeightUnder({-2, 0}, 1.5), 10);
+  EXPECT_DOUBLE_EQ(*map.HeightUnder({-5.5, 3}, 1.5), 10);  // 0.5 m outside
+  EXPECT_DOUBLE_EQ(*map.HeightUnder({7, 0}, 1.5), 25);     // both: tallest
+  EXPECT_FALSE(map.HeightUnder({0, 8}, 1.5).has_value());
+  EXPECT_TRUE(std::isinf(*map.HeightUnder({-30, 0}, 1.5)));
+  EXPECT_TRUE(map.HasFootprint(3));
+  EXPECT_FALSE(map.HasFootprint(4));
+  // Replacing a footprint replaces its height.
+  map.SetFootprint(1, geo::BoxFootprint({0, 0}, {10, 10}, 0), 12);
+  EXPECT_DOUBLE_EQ(*map.HeightUnder({-2, 0}, 1.5), 12);
 }
 
 TEST(SeparateVelocityTest, NeverApproachesAPeerInsideTheKeepDistance) {

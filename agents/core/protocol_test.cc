@@ -256,6 +256,64 @@ TEST_F(BidderTest, TeammateThatFailsMidTeamIsReleased) {
   EXPECT_EQ(world_.agent(1).role(), Role::kExplore);
 }
 
+TEST_F(BidderTest, ObjectsOfAFailedAnnouncerAreTakenOverOnce) {
+  // Drone 2 announces two modelled objects. It stops announcing the first
+  // (covered) 10 s before it fails; the second is still in its book when it
+  // falls silent. Drone 1, the lowest id still heard, plans the second one
+  // again and auctions it; the covered one is left alone.
+  auto announce = [&](int64_t seq, const geo::Vec2& center) {
+    ObjectAnnouncement a;
+    a.object_id = 2 * kObjectIdStride + seq;
+    a.detected_tick = 1;
+    a.center_m = center;
+    a.radius_m = 4;
+    geo::ObjectModel model;
+    model.footprint = geo::BoxFootprint(center, {6, 6}, 0);
+    model.height_m = 8;
+    model.walls = geo::WallsFromFootprint(model.footprint, model.height_m);
+    a.model = model;
+    world_.Inject(2, 0, a);
+  };
+  const ObjectId covered = 2 * kObjectIdStride + 1;
+  const ObjectId pending = 2 * kObjectIdStride + 2;
+  auto heartbeats = [&](bool from2) {
+    if (world_.tick() % 20 != 0) return;
+    if (from2) world_.Inject(2, 0, Heartbeat{{10, 0, 6}});
+    world_.Inject(3, 0, Heartbeat{{-10, 0, 6}});
+  };
+  announce(1, {15, 15});
+  for (int i = 0; i < 300; ++i) {  // 15 s; the covered object is not re-sent
+    heartbeats(true);
+    if (i % 100 == 0) announce(2, {-15, 15});
+    world_.Step();
+  }
+  const int64_t silent_from = world_.tick();
+  RunUntil(
+      world_,
+      [&] {
+        heartbeats(false);
+        for (const auto& a : SentBy1<ObjectAnnouncement>(world_, silent_from)) {
+          if (a.payload.object_id == pending) return true;
+        }
+        return false;
+      },
+      20);
+  bool took_pending = false;
+  for (const auto& a : SentBy1<ObjectAnnouncement>(world_, silent_from)) {
+    EXPECT_NE(a.payload.object_id, covered);
+    if (a.payload.object_id == pending) {
+      took_pending = true;
+      ASSERT_TRUE(a.payload.model.has_value());
+      // Not before drone 2 was silent for member_timeout_s = 8 s.
+      EXPECT_GE(a.tick - silent_from, 160);
+    }
+  }
+  EXPECT_TRUE(took_pending);
+  // Drone 1 now runs Algorithm 1 for it: role requests go out.
+  RunTicks(world_, 40);
+  EXPECT_FALSE(SentBy1<RoleRequest>(world_, silent_from).empty());
+}
+
 // --- Auctioneer side
 // ----------------------------------------------------------
 

@@ -600,7 +600,7 @@ absl::Status Runner::Run() {
       spdlog::debug(
           "drone {} t={:.1f} role {} pos ({:.1f},{:.1f},{:.1f}) v "
           "({:.1f},{:.1f},{:.1f}) yaw {:.2f} sp {} ({:.1f},{:.1f},{:.1f}) "
-          "yaw {:.2f}",
+          "yaw {:.2f} target ({:.1f},{:.1f},{:.1f})",
           options_.config.id, in.time_s, RoleName(agent_->role()), position.x(),
           position.y(), position.z(), in.self.velocity_mps.x(),
           in.self.velocity_mps.y(), in.self.velocity_mps.z(), in.self.yaw_rad,
@@ -611,7 +611,8 @@ absl::Status Runner::Run() {
                                                      : sp.velocity_mps.y(),
           sp.mode == MotionSetpoint::Mode::kPosition ? sp.position_m.z()
                                                      : sp.velocity_mps.z(),
-          sp.yaw_rad);
+          sp.yaw_rad, agent_->nav_target().x(), agent_->nav_target().y(),
+          agent_->nav_target().z());
     }
     if (out.capture) {
       spdlog::debug("drone {} t={:.1f}: capture group {} partition {}",

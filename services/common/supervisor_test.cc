@@ -142,6 +142,17 @@ TEST(Supervisor, ChildrenDieWithTheirParent) {
     _exit(0);
   }
   close(fds[1]);
+  // Whatever fails below, the hanging parent must not outlive the test (it
+  // would hold the test's output open and keep its children alive).
+  struct KillOnExit {
+    pid_t pid;
+    ~KillOnExit() {
+      if (pid > 0) {
+        kill(pid, SIGKILL);
+        waitpid(pid, nullptr, 0);
+      }
+    }
+  } guard{parent};
   std::vector<pid_t> grandchildren(2);
   ASSERT_EQ(read(fds[0], grandchildren.data(), sizeof(pid_t) * 2),
             static_cast<ssize_t>(sizeof(pid_t) * 2));
@@ -151,6 +162,7 @@ TEST(Supervisor, ChildrenDieWithTheirParent) {
   ASSERT_EQ(kill(parent, SIGKILL), 0);
   int status = 0;
   ASSERT_EQ(waitpid(parent, &status, 0), parent);
+  guard.pid = 0;
   const auto give_up =
       std::chrono::steady_clock::now() + std::chrono::seconds(5);
   bool any = true;

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <string>
 
 #include "services/common/supervisor.h"
@@ -42,14 +43,13 @@ std::string Scenario(const std::string& name) {
   return std::string(SIMCOV_SOURCE_DIR) + "/scenarios/" + name;
 }
 
-// The world ends a mission once every object is covered to its
-// covered_fraction_done (0.95 by default); the total is then just below
-// 0.99. See docs/world.md.
+// `simcov run` ends a mission once every object is covered to
+// --covered-fraction (0.99 by default) of its walls and roof, world truth.
 void ExpectCompleted(const Outcome& out) {
   ASSERT_EQ(out.exit_code, 0) << out.raw;
   ASSERT_TRUE(out.json.is_object()) << out.raw;
   EXPECT_TRUE(out.json.at("completed").get<bool>());
-  EXPECT_GE(out.json.at("coverage_fraction").get<double>(), 0.95);
+  EXPECT_GE(out.json.at("coverage_fraction").get<double>(), 0.99);
   EXPECT_EQ(out.json.at("collisions").get<int>(), 0);
   for (const auto& object : out.json.at("objects")) {
     EXPECT_FALSE(object.at("covered_at_s").is_null()) << object.dump();
@@ -58,31 +58,58 @@ void ExpectCompleted(const Outcome& out) {
 }
 
 struct Case {
+  std::string scenario;
   int drones, k;
   std::string variant;
+  std::string extra = "";  // more flags
+  std::string label = "";  // test-name suffix
 };
 
-class ScenarioA : public ::testing::TestWithParam<Case> {};
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.scenario << " m=" << c.drones << " k=" << c.k << " " << c.variant
+      << " " << c.extra;
+}
 
-TEST_P(ScenarioA, CompletesWithEveryObjectCoveredAndNoCollision) {
+class Mission : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Mission, CompletesWithEveryObjectCoveredAndNoCollision) {
   const Case& c = GetParam();
-  Outcome out =
-      RunSimcov("--scenario " + Scenario("a.yaml") + " --drones " +
-                std::to_string(c.drones) + " --k " + std::to_string(c.k) +
-                " --variant " + c.variant + " --seed 1 --max-sim-time 1800");
+  Outcome out = RunSimcov("--scenario " + Scenario(c.scenario + ".yaml") +
+                          " --drones " + std::to_string(c.drones) + " --k " +
+                          std::to_string(c.k) + " --variant " + c.variant +
+                          " --seed 1 --max-sim-time 2400 " + c.extra);
   ExpectCompleted(out);
   EXPECT_EQ(out.json.at("k").get<int>(), c.k);
   EXPECT_EQ(out.json.at("variant").get<std::string>(), c.variant);
+  EXPECT_EQ(out.json.at("drones").get<int>(), c.drones);
 }
 
-INSTANTIATE_TEST_SUITE_P(Missions, ScenarioA,
-                         ::testing::Values(Case{4, 2, "AD"}, Case{4, 2, "SB"},
-                                           Case{4, 1, "AD"}),
-                         [](const ::testing::TestParamInfo<Case>& info) {
-                           return info.param.variant + "_k" +
-                                  std::to_string(info.param.k) + "_m" +
-                                  std::to_string(info.param.drones);
-                         });
+std::string CaseName(const ::testing::TestParamInfo<Case>& info) {
+  const Case& c = info.param;
+  std::string name = c.scenario + "_" + c.variant + "_k" + std::to_string(c.k) +
+                     "_m" + std::to_string(c.drones);
+  if (!c.label.empty()) name += "_" + c.label;
+  return name;
+}
+
+// Every variant on scenario A, k = 1, 2, 3.
+INSTANTIATE_TEST_SUITE_P(
+    ScenarioA, Mission,
+    ::testing::Values(Case{"a", 4, 2, "AD"}, Case{"a", 4, 2, "OB"},
+                      Case{"a", 4, 2, "SB"}, Case{"a", 4, 2, "FP"},
+                      Case{"a", 4, 1, "AD"}, Case{"a", 6, 3, "AD"}),
+    CaseName);
+
+// 30 % of the envelopes lost: leases, repeats and T_c still finish it.
+INSTANTIATE_TEST_SUITE_P(Loss, Mission,
+                         ::testing::Values(Case{"a", 4, 2, "AD", "--loss 0.3",
+                                                "loss30"}),
+                         CaseName);
+
+// An object appearing at 120 s and drone 2 failing at 300 s.
+INSTANTIATE_TEST_SUITE_P(Events, Mission,
+                         ::testing::Values(Case{"appearing", 4, 2, "AD"}),
+                         CaseName);
 
 TEST(MissionE2EDeterminism, SameSeedGivesTheSameMission) {
   const std::string args = "--scenario " + Scenario("a.yaml") +
