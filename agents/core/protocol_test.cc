@@ -278,8 +278,11 @@ TEST_F(BidderTest, ObjectsOfAFailedAnnouncerAreTakenOverOnce) {
   const ObjectId pending = 2 * kObjectIdStride + 2;
   auto heartbeats = [&](bool from2) {
     if (world_.tick() % 20 != 0) return;
-    if (from2) world_.Inject(2, 0, Heartbeat{{10, 0, 6}});
-    world_.Inject(3, 0, Heartbeat{{-10, 0, 6}});
+    Heartbeat h;
+    h.position_m = {10, 0, 6};
+    if (from2) world_.Inject(2, 0, h);
+    h.position_m = {-10, 0, 6};
+    world_.Inject(3, 0, h);
   };
   announce(1, {15, 15});
   for (int i = 0; i < 300; ++i) {  // 15 s; the covered object is not re-sent
