@@ -1557,9 +1557,7 @@ geo::Vec2 Agent::HoldHorizontal(const geo::Vec2& at) const {
 }
 
 void Agent::AddSeparation(geo::Vec3& v, double keep_m) const {
-  if (keep_m < 0) {
-    keep_m = config_.min_separation_m + 0.5 * config_.separation_margin_m;
-  }
+  if (keep_m < 0) keep_m = KeepDistanceM();
   // Look ahead: a peer on a collision course (closest approach of the
   // relative motion within kAvoidHorizonS closer than the keep distance)
   // is avoided before it is near, since two drones closing at twice the
@@ -1649,10 +1647,8 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
       }
       convex.push_back(std::move(square));
     }
-    nav_path_ =
-        PlanPath(pos, goal, convex,
-                 config_.min_separation_m + 0.5 * config_.separation_margin_m,
-                 config_.separation_margin_m);
+    nav_path_ = PlanPath(pos, goal, convex, KeepDistanceM(),
+                         config_.separation_margin_m);
   }
   while (nav_path_.size() > 1 && (nav_path_.front() - pos).norm() < 1.5) {
     nav_path_.erase(nav_path_.begin());
@@ -1674,8 +1670,7 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
     // 4 m off its own one.
     geo::Vec3 v = 1.2 * (target - self_.position_m);
     if (v.norm() > 2.5) v *= 2.5 / v.norm();
-    double keep_m =
-        config_.min_separation_m + 0.5 * config_.separation_margin_m;
+    double keep_m = KeepDistanceM();
     for (const geo::Vec2& peer : PeerPositions()) {
       keep_m = std::min(keep_m, (peer - goal).norm() - 0.1);
     }

@@ -298,7 +298,12 @@ class Agent {
   void ObserveStep();
   void Hover();
   std::vector<geo::Vec2> PeerPositions() const;
-  // keep_m < 0: min_separation_m + half the separation margin.
+  // Distance kept from peers when there is room: min_separation_m plus
+  // half the separation margin, metres.
+  double KeepDistanceM() const {
+    return config_.min_separation_m + 0.5 * config_.separation_margin_m;
+  }
+  // keep_m < 0: KeepDistanceM().
   void AddSeparation(geo::Vec3& v, double keep_m = -1) const;
   // Horizontal velocity back to `at` (at most 1 m/s), m/s.
   geo::Vec2 HoldHorizontal(const geo::Vec2& at) const;
