@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -153,10 +154,19 @@ TEST(Supervisor, ChildrenDieWithTheirParent) {
       }
     }
   } guard{parent};
+  // The parent writes one pid at a time, so one read may return only the
+  // first: read until both have arrived or the pipe closes.
   std::vector<pid_t> grandchildren(2);
-  ASSERT_EQ(read(fds[0], grandchildren.data(), sizeof(pid_t) * 2),
-            static_cast<ssize_t>(sizeof(pid_t) * 2));
+  size_t got = 0;
+  char* into = reinterpret_cast<char*>(grandchildren.data());
+  while (got < sizeof(pid_t) * 2) {
+    const ssize_t n = read(fds[0], into + got, sizeof(pid_t) * 2 - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    got += static_cast<size_t>(n);
+  }
   close(fds[0]);
+  ASSERT_EQ(got, sizeof(pid_t) * 2) << "the parent did not start both";
   for (pid_t pid : grandchildren) ASSERT_TRUE(IsRunning(pid));
 
   ASSERT_EQ(kill(parent, SIGKILL), 0);
