@@ -22,6 +22,12 @@ constexpr double kRoofClearanceM = 1.0;
 // A drone this close (horizontally) to a known footprint and above its
 // roof keeps min_separation_m above the roof, metres.
 constexpr double kRoofMarginM = 1.5;
+// A drone flying to a lower goal starts down within this horizontal
+// distance of it, m.
+constexpr double kDescendRadiusM = 4;
+// A viewpoint nearer a known building than this (horizontally, below its
+// roof) cannot be reached, m.
+constexpr double kViewpointClearanceM = 1;
 
 // Peers on a collision course within this range and time are avoided.
 constexpr double kAvoidRangeM = 30;
@@ -142,7 +148,7 @@ std::optional<Agent::Holding> Agent::holding() const {
   Holding h;
   h.team_id = team_->team.team_id;
   h.object_id = team_->object_id;
-  for (size_t i = team_->progress; i < team_->team.partitions.size(); ++i) {
+  for (int i = team_->progress; i < team_->limit; ++i) {
     h.partition_ids.push_back(team_->team.partitions[i].id);
   }
   return h;
@@ -177,8 +183,11 @@ bool Agent::CanStartObserving() const {
 }
 
 bool Agent::AuctionProcessMayRun() const {
-  return config_.variant != Variant::kFP && !observation_ && !team_ && !bid_ &&
-         (role_ == Role::kExplore || role_ == Role::kAuction);
+  if (config_.variant == Variant::kFP || observation_ || bid_) return false;
+  // AD: a covering auctioneer goes on auctioning (and sharing its teams'
+  // queues) beside its own team; it does not bid then.
+  if (team_) return config_.variant == Variant::kAD && team_->confirmed;
+  return role_ == Role::kExplore || role_ == Role::kAuction;
 }
 
 std::vector<DroneId> Agent::FpTeam() const {
@@ -497,17 +506,23 @@ void Agent::OnHeartbeat(DroneId from, const Heartbeat& m) {
           bid_.reset();
           SetRole(Role::kCover);
         }
+        if (l.keep_items > 0) KeepOnly(l.keep_items);
       }
     }
-    // A teammate that moved on to another team (or none) left ours.
     if (team_ && team_->confirmed && team_->heard_tick.contains(from) &&
-        m.team_id != team_->team.team_id &&
         tick_ - team_->joined_tick > config_.Ticks(config_.t_c_s)) {
-      LeaveTeam(/*announce=*/true);
+      if (m.team_id != team_->team.team_id || !m.in_team) {
+        // A teammate that moved on to another team, or left ours, left us.
+        LeaveTeam(/*announce=*/true);
+      } else if (m.team_items > 0) {
+        // A teammate that gave back more of the tail: end where it ends.
+        KeepOnly(m.team_items);
+      }
     }
   }
   for (auto& [id, ledger] : ledgers_) {
     if (!ledger.heard_tick.contains(from) || m.team_id != id) continue;
+    if (m.in_team && m.team_items > 0) ledger.holds[from] = m.team_items;
     MarkProgress(ledger, m.team_progress);
     if (!m.in_team &&
         ledger.progress < static_cast<int>(ledger.item_indices.size()) &&
@@ -518,16 +533,32 @@ void Agent::OnHeartbeat(DroneId from, const Heartbeat& m) {
 }
 
 void Agent::OnReady(DroneId from, const Ready& m) {
-  if (team_ && team_->team.team_id == m.team_id && IsLeader() &&
-      m.item_index == team_->progress) {
-    team_->ready.insert(from);
+  if (!team_ || team_->team.team_id != m.team_id || !IsLeader()) return;
+  if (m.item_index < team_->progress) {
+    // A member still on an item the team gave up: tell it again.
+    Send(from, CaptureAt{m.team_id, m.item_index, 0, 0, /*skip=*/true});
+  } else if (m.item_index == team_->progress) {
+    if (m.blocked) {
+      team_->skip_requested = true;
+    } else {
+      team_->ready.insert(from);
+    }
   }
 }
 
 void Agent::OnCaptureAt(DroneId from, const CaptureAt& m) {
   if (!team_ || team_->team.team_id != m.team_id ||
-      from != team_->team.members.front() || m.item_index != team_->progress ||
-      m.capture_tick < tick_) {
+      from != team_->team.members.front()) {
+    return;
+  }
+  // The leader is further on (it gave items up): catch up with it.
+  const TeamId team = m.team_id;
+  const int upto = m.item_index + (m.skip ? 1 : 0);
+  while (team_ && team_->team.team_id == team && team_->progress < upto) {
+    CompleteItem(/*captured=*/false);
+  }
+  if (!team_ || team_->team.team_id != team || m.skip ||
+      m.item_index != team_->progress || m.capture_tick < tick_) {
     return;
   }
   if (!team_->scheduled || team_->scheduled->attempt < m.attempt) {
@@ -552,6 +583,7 @@ void Agent::HandleServiceResults(const TickInput& in) {
     observation_->model = r.model;
     KnownObject& k = known_[observation_->object_id];
     k.has_model = true;
+    k.model = r.model;
     Extent(r.model.footprint, k.center_m, k.radius_m);
     obstacles_.SetFootprint(observation_->object_id, r.model.footprint,
                             r.model.height_m);
@@ -871,7 +903,7 @@ void Agent::ObserveStep() {
               {o.request_id, o.object_id, o.samples});
         } else {
           out_->compute_requests.push_back(
-              {o.request_id, o.object_id, o.model, config_.k, 1});
+              MakeComputeRequest(o.request_id, o.object_id, o.model, 1));
         }
       }
       break;
@@ -937,14 +969,23 @@ void Agent::RunAuctioneer() {
   for (const auto& [id, book] : book_) {
     for (ItemState s : book.state) has_free = has_free || s == ItemState::kFree;
   }
+  // AD: a team's long queue may be shared with drones that became free.
+  ObjectId shareable = 0;
+  for (const auto& [id, ledger] : ledgers_) {
+    if (ShareableItems(ledger, 1) > 0) shareable = ledger.object_id;
+  }
+  // The auctioneer counts itself among the free drones unless it covers.
+  const int self_free = team_ ? 0 : 1;
   switch (phase_) {
     case AuctionPhase::kIdle:
       // Alg. 1 lines 7-10.
-      if (!has_free || !AuctionProcessMayRun() || tick_ < next_request_tick_) {
+      if ((!has_free && shareable == 0) || !AuctionProcessMayRun() ||
+          tick_ < next_request_tick_) {
         return;
       }
-      SetRole(Role::kExplore);
-      Broadcast(RoleRequest{book_.begin()->first}, /*loopback=*/false);
+      if (!team_) SetRole(Role::kExplore);
+      Broadcast(RoleRequest{has_free ? book_.begin()->first : shareable},
+                /*loopback=*/false);
       free_drones_.clear();
       request_tick_ = tick_;
       phase_ = AuctionPhase::kAwaitReplies;
@@ -956,9 +997,14 @@ void Agent::RunAuctioneer() {
       // Alg. 1 lines 11-13; the auctioneer counts itself.
       phase_ = AuctionPhase::kIdle;
       next_request_tick_ = request_tick_ + config_.Ticks(config_.t_r_s);
-      if (!AuctionProcessMayRun() || !has_free) return;
-      if (static_cast<int>(free_drones_.size()) + 1 >= config_.k)
+      if (!AuctionProcessMayRun()) return;
+      const int free = static_cast<int>(free_drones_.size()) + self_free;
+      if (has_free && free >= config_.k) {
         StartAuction();
+      } else if (!has_free && free >= config_.k && ShareLongestQueue(free)) {
+        // The tail comes back when the members gave it up; it is auctioned
+        // at the next round.
+      }
       return;
     }
     case AuctionPhase::kCollectBids: {
@@ -1046,7 +1092,7 @@ void Agent::StartAuction() {
     surfaces.insert(book->plan.partitions[i].surface_index);
     book->state[i] = ItemState::kOffered;
   }
-  const int free = static_cast<int>(free_drones_.size()) + 1;
+  const int free = static_cast<int>(free_drones_.size()) + (team_ ? 0 : 1);
   if (config_.variant == Variant::kAD) {
     // Wait for every free drone, up to one team per surface.
     const int useful =
@@ -1057,18 +1103,21 @@ void Agent::StartAuction() {
   }
   a.start_tick = tick_;
   a.last_offer_tick = -1000000;
-  // The auctioneer bids in its own auction.
-  std::vector<OfferedItem> offered;
-  for (int i : a.items) {
-    offered.push_back({book->plan.partitions[i].id, 0,
-                       book->plan.partitions[i].viewpoints.front().position_m});
+  // The auctioneer bids in its own auction, unless it covers (AD).
+  if (!team_) {
+    std::vector<OfferedItem> offered;
+    for (int i : a.items) {
+      offered.push_back(
+          {book->plan.partitions[i].id, 0,
+           book->plan.partitions[i].viewpoints.front().position_m});
+    }
+    a.bids[config_.id] = BidInfo{
+        config_.id, EtaS(self_.position_m, offered) + OwnLoadS(book->id),
+        self_.position_m};
   }
-  a.bids[config_.id] =
-      BidInfo{config_.id, EtaS(self_.position_m, offered) + OwnLoadS(book->id),
-              self_.position_m};
   auction_ = std::move(a);
   phase_ = AuctionPhase::kCollectBids;
-  SetRole(Role::kAuction);
+  if (!team_) SetRole(Role::kAuction);
   RunAuctioneer();  // broadcast the offer now
 }
 
@@ -1094,7 +1143,7 @@ void Agent::Allocate() {
       a.replan_teams = teams;
       a.replan_request = next_request_++;
       out_->compute_requests.push_back(
-          {a.replan_request, a.object_id, book.model, config_.k, teams});
+          MakeComputeRequest(a.replan_request, a.object_id, book.model, teams));
       a.decision_tick = tick_;
       phase_ = AuctionPhase::kReplan;
       return;
@@ -1259,6 +1308,76 @@ void Agent::MarkProgress(TeamLedger& ledger, int progress) {
   }
 }
 
+int Agent::ShareableItems(const TeamLedger& ledger, int free_teams) const {
+  if (config_.variant != Variant::kAD || config_.share_min_items == 0 ||
+      !ledger.renewing || ledger.keep > 0 || free_teams < 1) {
+    return 0;
+  }
+  const int size = static_cast<int>(ledger.item_indices.size());
+  const int remaining = size - ledger.progress;
+  // The team keeps the constellation it works on and its fair share of the
+  // rest; the new teams take the tail.
+  const int share = (remaining + free_teams) / (free_teams + 1);
+  const int tail = size - (ledger.progress + std::max(1, share));
+  return tail >= config_.share_min_items ? tail : 0;
+}
+
+bool Agent::ShareLongestQueue(int free_drones) {
+  const int free_teams = free_drones / config_.k;
+  TeamLedger* best = nullptr;
+  int best_tail = 0;
+  for (auto& [id, ledger] : ledgers_) {
+    const int tail = ShareableItems(ledger, free_teams);
+    if (tail > best_tail) {
+      best = &ledger;
+      best_tail = tail;
+    }
+  }
+  if (!best) return false;
+  best->keep = static_cast<int>(best->item_indices.size()) - best_tail;
+  best->holds.clear();
+  last_heartbeat_tick_ = -1000000;  // tell the team now
+  return true;
+}
+
+void Agent::ReleaseSharedTail(TeamLedger& ledger) {
+  int held = 0;
+  for (const auto& [d, h] : ledger.holds) held = std::max(held, h);
+  const int size = static_cast<int>(ledger.item_indices.size());
+  if (held > 0 && held < size) {
+    auto book = book_.find(ledger.object_id);
+    if (book != book_.end()) {
+      for (int i = std::max(held, ledger.progress); i < size; ++i) {
+        book->second.state[ledger.item_indices[i]] = ItemState::kFree;
+      }
+    }
+    ledger.item_indices.resize(held);
+    next_request_tick_ = std::min(next_request_tick_, tick_);
+  }
+  ledger.keep = 0;
+  ledger.holds.clear();
+}
+
+void Agent::KeepOnly(int keep_items) {
+  if (!team_ || !team_->confirmed) return;
+  team_->limit =
+      std::min(team_->limit, std::max(keep_items, team_->progress + 1));
+}
+
+ComputeRequest Agent::MakeComputeRequest(RequestId request, ObjectId id,
+                                         const geo::ObjectModel& model,
+                                         int parallel_teams) const {
+  ComputeRequest r{request, id, model, config_.k, parallel_teams, {}};
+  std::set<ObjectId> added = {id};
+  for (const auto& [other, book] : book_) {
+    if (added.insert(other).second) r.others.push_back(book.model);
+  }
+  for (const auto& [other, k] : known_) {
+    if (k.model && added.insert(other).second) r.others.push_back(*k.model);
+  }
+  return r;
+}
+
 void Agent::AdoptOrphans() {
   if (config_.variant == Variant::kFP) return;  // fixed teams keep their own
   if (tick_ % config_.Ticks(config_.message_period_s) != 0) return;
@@ -1297,7 +1416,8 @@ void Agent::AdoptOrphans() {
       adopted_.insert(id);
       const RequestId request = next_request_++;
       adopt_requests_[request] = id;
-      out_->compute_requests.push_back({request, id, *k.model, config_.k, 1});
+      out_->compute_requests.push_back(
+          MakeComputeRequest(request, id, *k.model, 1));
     }
     ++it;
   }
@@ -1310,9 +1430,20 @@ void Agent::RunLedgers() {
       ledger.heard_tick[config_.id] = tick_;
       if (team_ && team_->team.team_id == it->first) {
         MarkProgress(ledger, team_->progress);
+        if (team_->confirmed) ledger.holds[config_.id] = team_->limit;
       } else if (last_team_id_ == it->first) {
         MarkProgress(ledger, last_team_progress_);
       }
+    }
+    if (ledger.keep > 0) {
+      bool all_gave_back = true;
+      for (DroneId d : ledger.members) {
+        const auto h = ledger.holds.find(d);
+        all_gave_back =
+            all_gave_back && h != ledger.holds.end() &&
+            h->second < static_cast<int>(ledger.item_indices.size());
+      }
+      if (all_gave_back) ReleaseSharedTail(ledger);
     }
     const bool finished =
         ledger.progress >= static_cast<int>(ledger.item_indices.size());
@@ -1385,6 +1516,8 @@ void Agent::JoinTeam(const TeamAssignment& team, AuctionId auction,
     if (team.members[i] == config_.id) m.my_index = static_cast<int>(i);
     m.heard_tick[team.members[i]] = tick_;
   }
+  m.limit = static_cast<int>(team.partitions.size());
+  m.item_started_tick = tick_;
   team_ = std::move(m);
   last_team_id_ = team.team_id;
   last_team_progress_ = 0;
@@ -1400,7 +1533,7 @@ void Agent::LeaveTeam(bool announce) {
   last_team_progress_ = team_->progress;
   team_.reset();
   bid_.reset();
-  SetRole(Role::kExplore);
+  SetRole(auction_ ? Role::kAuction : Role::kExplore);
 }
 
 bool Agent::IsLeader() const {
@@ -1418,17 +1551,20 @@ void Agent::CompleteItem(bool captured) {
   m.scheduled.reset();
   m.awaiting_group = 0;
   m.last_ready_tick = -1000000;
-  if (m.progress >= static_cast<int>(m.team.partitions.size())) {
-    // Every constellation captured: back to exploring.
+  m.item_started_tick = tick_;
+  m.skip_requested = false;
+  if (m.progress >= m.limit) {
+    // Every constellation captured: back to exploring (or to the auction
+    // this drone runs beside its team).
     last_team_id_ = m.team.team_id;
     team_.reset();
-    SetRole(Role::kExplore);
+    SetRole(auction_ ? Role::kAuction : Role::kExplore);
   }
 }
 
 void Agent::CoverStep() {
   Membership& m = *team_;
-  if (m.progress >= static_cast<int>(m.team.partitions.size())) {
+  if (m.progress >= m.limit) {
     Hover();
     return;
   }
@@ -1437,10 +1573,37 @@ void Agent::CoverStep() {
   const double d = (self_.position_m - vp.position_m).norm();
   const bool at = d <= config_.arrive_tolerance_m &&
                   self_.velocity_mps.norm() <= config_.arrive_speed_mps;
-  GoTo(vp.position_m, vp.yaw_rad, vp.pitch_rad, /*hold_at_target=*/true);
+  // A viewpoint in (or at) a building this drone learnt of after the plan
+  // was made is not flown to; the team gives the constellation up.
+  const std::optional<double> under =
+      obstacles_.HeightUnder(Xy(vp.position_m), kViewpointClearanceM);
+  const bool blocked =
+      under && *under > vp.position_m.z() - kViewpointClearanceM;
+  if (blocked) {
+    Hover();
+  } else {
+    GoTo(vp.position_m, vp.yaw_rad, vp.pitch_rad, /*hold_at_target=*/true);
+  }
   if (!m.confirmed) return;
 
   const DroneId leader = m.team.members.front();
+  if (IsLeader() &&
+      (blocked || m.skip_requested ||
+       (m.awaiting_group == 0 &&
+        tick_ - m.item_started_tick > config_.Ticks(config_.item_timeout_s)))) {
+    Broadcast(CaptureAt{m.team.team_id, m.progress, m.attempt, 0,
+                        /*skip=*/true},
+              /*loopback=*/false);
+    CompleteItem(/*captured=*/false);
+    return;
+  }
+  if (blocked) {
+    if (tick_ - m.last_ready_tick >= config_.Ticks(config_.message_period_s)) {
+      Send(leader, Ready{m.team.team_id, m.progress, /*blocked=*/true});
+      m.last_ready_tick = tick_;
+    }
+    return;
+  }
   if (at && m.awaiting_group == 0) {
     if (IsLeader()) {
       m.ready.insert(config_.id);
@@ -1689,12 +1852,28 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
     v.head<2>() =
         dir / dn * std::min(config_.cruise_speed_mps, 0.8 * remaining);
   }
-  v.z() = Clamp(target.z() - self_.position_m.z(), -config_.climb_speed_mps,
-                config_.climb_speed_mps);
+  const double z = self_.position_m.z();
+  v.z() =
+      Clamp(target.z() - z, -config_.climb_speed_mps, config_.climb_speed_mps);
+  // Descend late: the camera looks ahead, not down, so a roof not known yet
+  // is not flown down onto. Come down near the goal, in the column that
+  // the plan keeps clear.
+  if (v.z() < 0 && (goal - pos).norm() > kDescendRadiusM) v.z() = 0;
+  // Climb early: a known roof on the way to a goal above it is crossed
+  // min_separation_m over it; wait beside its footprint until there.
+  const std::optional<double> roof =
+      obstacles_.HeightAlong(pos, wp, kRoofMarginM);
+  if (roof && std::isfinite(*roof) && target.z() > *roof &&
+      z < *roof + config_.min_separation_m) {
+    v.z() = config_.climb_speed_mps;
+    if (obstacles_.HeightUnder(pos, KeepDistanceM())) v.head<2>().setZero();
+  }
   sp.mode = MotionSetpoint::Mode::kVelocity;
   sp.yaw_rad = dist_goal < 6 ? yaw_rad : heading;
-  // Something unknown ahead on the way: remember it and re-plan around it.
-  if (last_perception_ && dist_goal >= 6 &&
+  // Something unknown ahead on the way, nearer than the waypoint: remember
+  // it and re-plan around it. (A wall to capture lies beyond its
+  // viewpoint, so it does not count.)
+  if (last_perception_ &&
       tick_ - last_perception_->tick <= 2 * config_.perceive_period_ticks &&
       std::abs(Wrap(last_perception_->camera_yaw_rad - heading)) <
           config_.yaw_tolerance_rad &&
@@ -1721,6 +1900,12 @@ void Agent::ExploreStep() {
   geo::Vec3 v = geo::Vec3::Zero();
   v.z() = Clamp(config_.cruise_altitude_m - self_.position_m.z(),
                 -config_.climb_speed_mps, config_.climb_speed_mps);
+  // High up after a constellation: come down to the cruise altitude on the
+  // spot (ground not seen from above is not flown down onto), unless over
+  // or beside a known roof, which is left at altitude first.
+  const bool descend_first =
+      self_.position_m.z() > config_.cruise_altitude_m + 1 &&
+      !obstacles_.HeightUnder(pos, KeepDistanceM());
   const double before = explorer_.heading_rad();
   double heading = explorer_.Heading(pos, 2 * config_.cruise_speed_mps);
   if (heading != before && !turning_) {
@@ -1733,9 +1918,11 @@ void Agent::ExploreStep() {
   const bool facing =
       fresh && std::abs(Wrap(last_perception_->camera_yaw_rad - heading)) <
                    config_.yaw_tolerance_rad;
-  // Blocked: the way ahead is short, or anything seen is too near.
-  bool blocked = facing && last_perception_->free_distance_ahead_m <
-                               config_.obstacle_stop_m;
+  // Blocked: the way ahead is short, anything seen is too near, or the
+  // heading closes in on a known building or obstacle.
+  bool blocked = (facing && last_perception_->free_distance_ahead_m <
+                                config_.obstacle_stop_m) ||
+                 (!turning_ && ClosesInOnKnown(pos, heading));
   double blocked_heading = heading;
   if (fresh && !turning_) {
     double nearest = config_.obstacle_stop_m;
@@ -1756,12 +1943,28 @@ void Agent::ExploreStep() {
     turning_ = false;  // the new direction is clear
   }
   sp.yaw_rad = heading;
-  if (!turning_) {
+  if (!turning_ && !descend_first) {
     v.head<2>() = geo::Vec2(std::cos(heading), std::sin(heading)) *
                   config_.cruise_speed_mps;
   }
   AddSeparation(v);
   sp.velocity_mps = v;
+}
+
+bool Agent::ClosesInOnKnown(const geo::Vec2& pos, double heading) const {
+  const geo::Vec2 ahead =
+      pos +
+      config_.obstacle_stop_m * geo::Vec2(std::cos(heading), std::sin(heading));
+  const double keep = KeepDistanceM();
+  for (const geo::Polygon& c : obstacles_.Convex()) {
+    auto clearance = [&](const geo::Vec2& p) {
+      return geo::PointInPolygon(c, p) ? 0.0 : geo::DistanceToBoundary(c, p);
+    };
+    const double then =
+        std::min(clearance(ahead), clearance(0.5 * (pos + ahead)));
+    if (then < keep && then < clearance(pos)) return true;
+  }
+  return false;
 }
 
 void Agent::FollowLeaderStep() {
@@ -1857,12 +2060,14 @@ void Agent::MaybeHeartbeat() {
     for (auto& [id, ledger] : ledgers_) {
       if (!ledger.renewing) continue;
       ledger.lease_expiry_tick = tick_ + config_.Ticks(config_.lease_s);
-      h.leases.push_back({id, ledger.lease_expiry_tick});
-      // A self-member renews directly.
+      h.leases.push_back({id, ledger.lease_expiry_tick, ledger.keep});
+      // A self-member renews (and gives back) directly.
       if (team_ && team_->team.team_id == id) {
         team_->lease_expiry_tick = ledger.lease_expiry_tick;
+        if (ledger.keep > 0) KeepOnly(ledger.keep);
       }
     }
+    h.team_items = h.in_team ? team_->limit : 0;
     Broadcast(h, /*loopback=*/false);
     last_heartbeat_tick_ = tick_;
   }

@@ -188,6 +188,10 @@ class Agent {
     int64_t created_tick = 0;
     int64_t lease_expiry_tick = 0;
     bool renewing = true;
+    // AD sharing: the team was asked to keep only its first `keep` items;
+    // each member's answer (how many it still holds) until all gave back.
+    int keep = 0;
+    std::map<DroneId, int> holds;
   };
 
   // --- Bidder and member ----------------------------------------------------
@@ -207,12 +211,18 @@ class Agent {
     int64_t joined_tick = 0;
     int64_t lease_expiry_tick = 0;
     int progress = 0;
+    // Constellations held, from the first: all of team.partitions unless
+    // the auctioneer took the tail back (AD sharing).
+    int limit = 0;
     std::map<DroneId, int64_t> heard_tick;
     int64_t last_ready_tick = -1;
     std::optional<CaptureAt> scheduled;
     GroupId awaiting_group = 0;
     int failed_attempts = 0;  // refused captures of the current item
     int64_t awaiting_since_tick = 0;
+    int64_t item_started_tick = 0;  // when the team started on the item
+    // Leader only: a member reported its viewpoint unreachable.
+    bool skip_requested = false;
     // Leader only.
     std::set<DroneId> ready;
     int attempt = 0;
@@ -276,6 +286,20 @@ class Agent {
   double EtaS(const geo::Vec3& from,
               const std::vector<OfferedItem>& items) const;
   void MarkProgress(TeamLedger& ledger, int progress);
+  // AD: free drones answered a role request and no constellation is free:
+  // ask the team with the longest queue to give its tail back.
+  bool ShareLongestQueue(int free_drones);
+  // The ledger's team as one could share it: the items it would give back
+  // (0 when sharing is off, pending, or not worth it).
+  int ShareableItems(const TeamLedger& ledger, int free_teams) const;
+  // Members gave the asked-for tail back: it is free for auctions again.
+  void ReleaseSharedTail(TeamLedger& ledger);
+  // A Compute request for `model` with the buildings this drone knows.
+  ComputeRequest MakeComputeRequest(RequestId request, ObjectId id,
+                                    const geo::ObjectModel& model,
+                                    int parallel_teams) const;
+  // This drone as a member applies a lease's keep_items.
+  void KeepOnly(int keep_items);
 
   // Member helpers.
   void JoinTeam(const TeamAssignment& team, AuctionId auction,
@@ -294,6 +318,9 @@ class Agent {
   void GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
             bool hold_at_target);
   void ExploreStep();
+  // Flying on along `heading` brings the drone nearer than KeepDistanceM()
+  // to a known building or obstacle (and nearer than it is now).
+  bool ClosesInOnKnown(const geo::Vec2& pos, double heading) const;
   void FollowLeaderStep();
   void ObserveStep();
   void Hover();

@@ -111,6 +111,7 @@ absl::Status Config::Validate() const {
       {"association_margin_m", association_margin_m},
       {"observe_timeout_s", observe_timeout_s},
       {"service_retry_s", service_retry_s},
+      {"item_timeout_s", item_timeout_s},
   };
   for (const Named& n : positives) {
     if (absl::Status s = Positive(n.name, n.value); !s.ok()) return s;
@@ -119,6 +120,10 @@ absl::Status Config::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat(
         "separation_margin_m and load_per_item_s must be >= 0, got ",
         separation_margin_m, " and ", load_per_item_s));
+  }
+  if (share_min_items < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("share_min_items must be >= 0, got ", share_min_items));
   }
   if (wall_distance_m < min_separation_m) {
     return absl::InvalidArgumentError(

@@ -37,7 +37,13 @@ struct Config {
   double lease_s = 15;             // a team's hold on its constellations, s
   double member_timeout_s = 8;     // a silent teammate is taken as failed, s
   double capture_lead_s = 1;       // capture tick this far after all are ready
-  double load_per_item_s = 10;     // load of one pending own constellation, s
+  // A team leader gives a constellation up that was not captured this long
+  // after the team started on it (a viewpoint nobody can reach), s.
+  double item_timeout_s = 240;
+  double load_per_item_s = 10;  // load of one pending own constellation, s
+  // AD: a confirmed team gives the tail of its constellations back to be
+  // auctioned to free drones when at least this many would go (0 = never).
+  int share_min_items = 4;
 
   // Flight.
   double cruise_altitude_m = 6;    // exploration altitude, m

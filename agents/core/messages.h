@@ -113,10 +113,13 @@ struct ObjectAnnouncement {
   bool withdrawn = false;  // the announcer yields to an earlier announcement
 };
 
-// Lease renewal carried in an auctioneer's heartbeat.
+// Lease renewal carried in an auctioneer's heartbeat. AD: `keep_items` > 0
+// asks the team to give back its constellations from that index on (it
+// keeps the one it is working on), so that free drones can take them.
 struct Lease {
   TeamId team_id = 0;
   int64_t expiry_tick = 0;
+  int keep_items = 0;  // 0 = keep all
 };
 
 // Broadcast every message period (1 s, Sec. 5.1): own state, the team the
@@ -128,6 +131,9 @@ struct Heartbeat {
   TeamId team_id = 0;     // current or last team, 0 = none
   int team_progress = 0;  // constellations of that team captured
   bool in_team = false;   // still holding that team's constellations
+  // How many of the team's constellations (from the first) the drone holds
+  // in total; fewer than assigned once it gave some back. 0 = none.
+  int team_items = 0;
   std::vector<Lease> leases;
 };
 
@@ -135,6 +141,9 @@ struct Heartbeat {
 struct Ready {
   TeamId team_id = 0;
   int item_index = 0;
+  // The member cannot reach its viewpoint (inside or too near a building
+  // learnt of after the plan was made): the team gives the item up.
+  bool blocked = false;
 };
 
 // The team leader fixes the tick at which every member captures.
@@ -143,6 +152,9 @@ struct CaptureAt {
   int item_index = 0;
   int attempt = 0;
   int64_t capture_tick = 0;
+  // The leader gives constellation `item_index` up (unreachable, or not
+  // captured within item_timeout_s); members move on to the next one.
+  bool skip = false;
 };
 
 using Payload = std::variant<RoleRequest, RoleReply, ConstellationOffer, Bid,

@@ -209,6 +209,22 @@ std::optional<double> ObstacleMap::HeightUnder(const geo::Vec2& p,
   return tallest;
 }
 
+std::optional<double> ObstacleMap::HeightAlong(const geo::Vec2& a,
+                                               const geo::Vec2& b,
+                                               double margin_m) const {
+  std::optional<double> tallest;
+  for (const auto& f : footprints_) {
+    if (tallest && f.height_m <= *tallest) continue;
+    const geo::Polygon grown =
+        margin_m > 0 ? InflateConvex(f.hull, margin_m) : f.hull;
+    if (StrictlyInsideConvex(grown, a) || StrictlyInsideConvex(grown, b) ||
+        SegmentCrossesConvex(a, b, grown)) {
+      tallest = f.height_m;
+    }
+  }
+  return tallest;
+}
+
 void ObstacleMap::AddPoint(const geo::Vec2& p, double radius_m) {
   for (const auto& f : footprints_) {
     if (geo::PointInPolygon(f.hull, p) ||

@@ -53,6 +53,11 @@ class ObstacleMap {
   // `p` (horizontally), metres; nullopt when none is. Infinite for an
   // object of unknown height.
   std::optional<double> HeightUnder(const geo::Vec2& p, double margin_m) const;
+  // The tallest known object whose footprint hull, grown by `margin_m`,
+  // the segment from `a` to `b` enters (horizontally), metres; nullopt when
+  // none. Infinite for an object of unknown height.
+  std::optional<double> HeightAlong(const geo::Vec2& a, const geo::Vec2& b,
+                                    double margin_m) const;
 
   // Forgets the footprint of object `id` (if any).
   void Remove(long long id);

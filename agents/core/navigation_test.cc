@@ -116,6 +116,18 @@ TEST(ObstacleMapTest, MergesNearPointsAndVersionsChanges) {
   EXPECT_GE(geo::DistanceToBoundary(oct, {10, 0}), 2 - 1e-9);
 }
 
+TEST(ObstacleMapTest, HeightAlongIsTheTallestFootprintTheSegmentEnters) {
+  ObstacleMap map;
+  EXPECT_FALSE(map.HeightAlong({-20, 0}, {20, 0}, 1.5).has_value());
+  map.SetFootprint(1, geo::BoxFootprint({0, 0}, {10, 10}, 0), 10);
+  map.SetFootprint(2, geo::BoxFootprint({0, 20}, {4, 4}, 0), 25);
+  EXPECT_DOUBLE_EQ(*map.HeightAlong({-20, 0}, {20, 0}, 1.5), 10);  // across
+  EXPECT_DOUBLE_EQ(*map.HeightAlong({-20, 0}, {0, 0}, 1.5), 10);   // into
+  EXPECT_DOUBLE_EQ(*map.HeightAlong({-20, 6}, {20, 6}, 1.5), 10);  // margin
+  EXPECT_FALSE(map.HeightAlong({-20, 7}, {20, 7}, 1.5).has_value());
+  EXPECT_DOUBLE_EQ(*map.HeightAlong({0, -20}, {0, 30}, 1.5), 25);  // both
+}
+
 TEST(ObstacleMapTest, HeightUnderIsTheTallestFootprintNearby) {
   ObstacleMap map;
   EXPECT_FALSE(map.HeightUnder({0, 0}, 1.5).has_value());

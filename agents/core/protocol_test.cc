@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <set>
 
 #include "agents/core/fake_world_test_util.h"
 
@@ -317,6 +318,62 @@ TEST_F(BidderTest, ObjectsOfAFailedAnnouncerAreTakenOverOnce) {
   EXPECT_FALSE(SentBy1<RoleRequest>(world_, silent_from).empty());
 }
 
+TEST_F(BidderTest, MemberCatchesUpWithConstellationsTheLeaderGaveUp) {
+  const int64_t t0 = world_.tick();
+  auto offer = OfferFrom(2, 1, {5, 0, 6}, t0);
+  offer.items.push_back({2, 0, geo::Vec3(13, 0, 6)});
+  world_.Inject(2, 0, offer);
+  RunTicks(world_, 3);
+  const Decision decision = DecisionFor(offer, {3, 1});  // 3 leads
+  const TeamId team = decision.teams[0].team_id;
+  world_.Inject(2, 0, decision);
+  RunTicks(world_, 3);
+  world_.Inject(2, 1, Confirm{offer.auction_id, team, world_.tick() + 300});
+  RunTicks(world_, 3);
+  ASSERT_EQ(world_.agent(1).holding()->partition_ids.size(), 3u);
+  // The leader skips constellation 1 (so it gave 0 up too, or captured it).
+  world_.Inject(3, 1, CaptureAt{team, 1, 0, 0, /*skip=*/true});
+  RunTicks(world_, 3);
+  ASSERT_TRUE(world_.agent(1).holding().has_value());
+  EXPECT_EQ(world_.agent(1).holding()->partition_ids, std::vector<int>{2});
+  EXPECT_EQ(world_.agent(1).captures(), 0);
+}
+
+TEST_F(BidderTest, LeaderGivesUpAViewpointInsideABuildingItLearntOf) {
+  const int64_t t0 = world_.tick();
+  const auto offer = OfferFrom(2, 1, {5, 0, 6}, t0);
+  world_.Inject(2, 0, offer);
+  RunTicks(world_, 3);
+  const Decision decision = DecisionFor(offer, {1, 3});  // drone 1 leads
+  const TeamId team = decision.teams[0].team_id;
+  world_.Inject(2, 0, decision);
+  RunTicks(world_, 3);
+  world_.Inject(2, 1, Confirm{offer.auction_id, team, world_.tick() + 300});
+  RunTicks(world_, 3);
+  ASSERT_EQ(world_.agent(1).holding()->partition_ids.size(), 2u);
+  // A building found meanwhile stands where drone 1's first viewpoint is.
+  ObjectAnnouncement a;
+  a.object_id = 3 * kObjectIdStride + 1;
+  a.detected_tick = world_.tick();
+  a.center_m = {5, 0};
+  a.radius_m = 3;
+  geo::ObjectModel model;
+  model.footprint = geo::BoxFootprint({5, 0}, {4, 4}, 0);
+  model.height_m = 12;
+  model.walls = geo::WallsFromFootprint(model.footprint, model.height_m);
+  a.model = model;
+  const int64_t found = world_.tick();
+  world_.Inject(3, 0, a);
+  RunTicks(world_, 5);
+  const auto skips = SentBy1<CaptureAt>(world_, found);
+  ASSERT_EQ(skips.size(), 1u);
+  EXPECT_TRUE(skips[0].payload.skip);
+  EXPECT_EQ(skips[0].payload.item_index, 0);
+  ASSERT_TRUE(world_.agent(1).holding().has_value());
+  EXPECT_EQ(world_.agent(1).holding()->partition_ids, std::vector<int>{1});
+  EXPECT_EQ(world_.collisions(), 0);
+}
+
 // --- Auctioneer side
 // ----------------------------------------------------------
 
@@ -525,6 +582,163 @@ TEST_F(AuctioneerTest, FailedMemberLeaseLapsesBeforeTheReauction) {
   ASSERT_GT(last_expiry, 0);
   EXPECT_GE(reoffer, last_expiry);
   EXPECT_FALSE(SentBy1<Release>(world_, silent_from).empty());
+}
+
+// AD sharing: drone 1 covers a long building with drone 2 when two more
+// drones become free. It asks its team to give the tail back, offers the
+// tail only after drone 2 said it gave it up, and never offers what a
+// member still holds.
+class ShareTest : public ::testing::Test {
+ protected:
+  ShareTest()
+      : world_(WorldOptions{}, {Box{geo::Vec2(8, -20), geo::Vec2(14, 20), 10}},
+               BaseConfig(Variant::kAD, 2), 1, 4) {
+    world_.SetScriptedPosition(2, {0, -25, 6});
+    world_.SetScriptedPosition(3, {-5, -25, 6});
+    world_.SetScriptedPosition(4, {-10, -25, 6});
+  }
+  template <class T>
+  std::vector<T> Received(DroneId id) {
+    std::vector<T> out;
+    for (Envelope& e : world_.TakeFor(id)) {
+      if (T* p = std::get_if<T>(&e.payload)) out.push_back(*p);
+    }
+    return out;
+  }
+  FakeWorld world_;
+};
+
+TEST_F(ShareTest, LongQueueIsSharedOnlyAfterTheMembersGaveItBack) {
+  ASSERT_TRUE(RunUntil(
+      world_, [&] { return !SentBy1<RoleRequest>(world_).empty(); }, 400));
+  world_.Inject(2, 1, RoleReply{Role::kExplore, {0, -25, 6}, 0});
+  ASSERT_TRUE(RunUntil(
+      world_, [&] { return !SentBy1<ConstellationOffer>(world_).empty(); }, 2));
+  const auto offer = SentBy1<ConstellationOffer>(world_)[0].payload;
+  world_.Inject(2, 1, Bid{offer.auction_id, 0.1, 0, 0.1, {0, -25, 6}});
+  ASSERT_TRUE(RunUntil(
+      world_, [&] { return !SentBy1<Decision>(world_).empty(); }, 8));
+  const TeamAssignment team = SentBy1<Decision>(world_)[0].payload.teams[0];
+  const int all = static_cast<int>(team.partitions.size());
+  ASSERT_GE(all, 8) << "the building should give a long queue";
+  world_.Inject(2, 1, Ack{offer.auction_id, team.team_id});
+  ASSERT_TRUE(RunUntil(
+      world_, [&] { return world_.agent(1).holding().has_value(); }, 2));
+  Received<RoleRequest>(3);
+
+  // Drones 3 and 4 are free and answer the covering auctioneer.
+  const int64_t covering_from = world_.tick();
+  int keep = 0;
+  auto member2 = [&](int holds) {
+    if (world_.tick() % 10 != 0) return;
+    Heartbeat h;
+    h.position_m = {0, -25, 6};
+    h.role = Role::kCover;
+    h.team_id = team.team_id;
+    h.in_team = true;
+    h.team_items = holds;
+    world_.Inject(2, 0, h);
+  };
+  ASSERT_TRUE(RunUntil(
+      world_,
+      [&] {
+        member2(all);
+        if (!Received<RoleRequest>(3).empty()) {
+          world_.Inject(3, 1, RoleReply{Role::kExplore, {-5, -25, 6}, 0});
+          world_.Inject(4, 1, RoleReply{Role::kExplore, {-10, -25, 6}, 0});
+        }
+        for (const auto& h : SentBy1<Heartbeat>(world_, covering_from)) {
+          for (const Lease& l : h.payload.leases) {
+            if (l.team_id == team.team_id && l.keep_items > 0)
+              keep = l.keep_items;
+          }
+        }
+        return keep > 0;
+      },
+      10));
+  EXPECT_EQ(world_.agent(1).role(), Role::kCover);
+  // Two teams share the rest: about half stays with the team.
+  EXPECT_LE(keep, all / 2 + 1);
+  EXPECT_GE(all - keep, 4);
+  RunTicks(world_, 2);
+  ASSERT_TRUE(world_.agent(1).holding().has_value());
+  EXPECT_LE(static_cast<int>(world_.agent(1).holding()->partition_ids.size()),
+            keep);
+  // Drone 2 has not answered: nothing is offered for a long while.
+  const int64_t asked = world_.tick();
+  RunUntil(
+      world_,
+      [&] {
+        member2(all);
+        if (!Received<RoleRequest>(3).empty()) {
+          world_.Inject(3, 1, RoleReply{Role::kExplore, {-5, -25, 6}, 0});
+          world_.Inject(4, 1, RoleReply{Role::kExplore, {-10, -25, 6}, 0});
+        }
+        return false;
+      },
+      10);
+  EXPECT_TRUE(SentBy1<ConstellationOffer>(world_, asked).empty());
+  // It gives the tail back: the tail (and only the tail) goes on offer.
+  const int64_t gave = world_.tick();
+  ASSERT_TRUE(RunUntil(
+      world_,
+      [&] {
+        member2(keep);
+        if (!Received<RoleRequest>(3).empty()) {
+          world_.Inject(3, 1, RoleReply{Role::kExplore, {-5, -25, 6}, 0});
+          world_.Inject(4, 1, RoleReply{Role::kExplore, {-10, -25, 6}, 0});
+        }
+        return !SentBy1<ConstellationOffer>(world_, gave).empty();
+      },
+      10));
+  const auto tail = SentBy1<ConstellationOffer>(world_, gave)[0].payload;
+  std::set<int> held;
+  for (int i = 0; i < keep; ++i) held.insert(team.partitions[i].id);
+  EXPECT_EQ(static_cast<int>(tail.items.size()), all - keep);
+  for (const OfferedItem& item : tail.items) {
+    EXPECT_FALSE(held.contains(item.partition_id)) << item.partition_id;
+  }
+  // The covering auctioneer does not bid for them itself.
+  EXPECT_EQ(world_.agent(1).role(), Role::kCover);
+  EXPECT_EQ(world_.double_holdings(), 0);
+}
+
+TEST_F(BidderTest, MemberGivesBackTheTailItIsAskedFor) {
+  const int64_t t0 = world_.tick();
+  auto offer = OfferFrom(2, 1, {5, 0, 6}, t0);
+  for (int i = 2; i < 8; ++i) {
+    offer.items.push_back(
+        {i, 0, geo::Vec3(5, 0, 6) + geo::Vec3(4.0 * i, 0, 0)});
+  }
+  world_.Inject(2, 0, offer);
+  RunTicks(world_, 3);
+  const Decision decision = DecisionFor(offer, {1, 3});
+  const TeamId team = decision.teams[0].team_id;
+  world_.Inject(2, 0, decision);
+  RunTicks(world_, 3);
+  world_.Inject(2, 1, Confirm{offer.auction_id, team, world_.tick() + 300});
+  RunTicks(world_, 3);
+  ASSERT_TRUE(world_.agent(1).holding().has_value());
+  EXPECT_EQ(world_.agent(1).holding()->partition_ids.size(), 8u);
+  Heartbeat h;
+  h.leases = {{team, world_.tick() + 300, 3}};
+  world_.Inject(2, 0, h);
+  const int64_t asked = world_.tick();
+  RunTicks(world_, 3);
+  ASSERT_TRUE(world_.agent(1).holding().has_value());
+  EXPECT_EQ(world_.agent(1).holding()->partition_ids,
+            (std::vector<int>{0, 1, 2}));
+  // Its heartbeats say so.
+  RunTicks(world_, 20);
+  const auto beats = SentBy1<Heartbeat>(world_, asked);
+  ASSERT_FALSE(beats.empty());
+  EXPECT_EQ(beats.back().payload.team_items, 3);
+  EXPECT_TRUE(beats.back().payload.in_team);
+  // A later, larger keep does not take back what was given up.
+  h.leases = {{team, world_.tick() + 300, 6}};
+  world_.Inject(2, 0, h);
+  RunTicks(world_, 3);
+  EXPECT_EQ(world_.agent(1).holding()->partition_ids.size(), 3u);
 }
 
 }  // namespace

@@ -129,6 +129,9 @@ struct ComputeRequest {
   // Number of teams that cover the object in parallel (AD adapts delta to
   // it, PAPER-NOTES item 5); 1 for OB, SB and FP.
   int parallel_teams = 1;
+  // The other buildings the drone knows (footprint + height): viewpoints
+  // keep the safe distance from them and see past them.
+  std::vector<geo::ObjectModel> others;
 };
 struct ComputeResult {
   RequestId request_id = 0;

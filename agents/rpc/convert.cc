@@ -253,15 +253,18 @@ v1::Envelope ToProto(const Envelope& envelope, uint64_t seq) {
                    p->set_team_id(m.team_id);
                    p->set_team_progress(m.team_progress);
                    p->set_in_team(m.in_team);
+                   p->set_team_items(m.team_items);
                    for (const Lease& lease : m.leases) {
                      auto* l = p->add_leases();
                      l->set_team_id(lease.team_id);
                      l->set_expiry_tick(lease.expiry_tick);
+                     l->set_keep_items(lease.keep_items);
                    }
                  },
                  [&](const Ready& m) {
                    out.mutable_ready()->set_team_id(m.team_id);
                    out.mutable_ready()->set_item_index(m.item_index);
+                   out.mutable_ready()->set_blocked(m.blocked);
                  },
                  [&](const CaptureAt& m) {
                    auto* p = out.mutable_capture_at();
@@ -269,6 +272,7 @@ v1::Envelope ToProto(const Envelope& envelope, uint64_t seq) {
                    p->set_item_index(m.item_index);
                    p->set_attempt(m.attempt);
                    p->set_capture_tick(m.capture_tick);
+                   p->set_skip(m.skip);
                  },
              },
              envelope.payload);
@@ -382,19 +386,33 @@ absl::StatusOr<Envelope> FromProto(const v1::Envelope& e) {
       m.team_id = p.team_id();
       m.team_progress = p.team_progress();
       m.in_team = p.in_team();
+      if (p.team_items() < 0) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("heartbeat from drone ", e.from(),
+                         ": team_items must be >= 0, got ", p.team_items()));
+      }
+      m.team_items = p.team_items();
       for (const auto& lease : p.leases()) {
-        m.leases.push_back(Lease{lease.team_id(), lease.expiry_tick()});
+        if (lease.keep_items() < 0) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              "heartbeat from drone ", e.from(), ": lease of team ",
+              lease.team_id(), ": keep_items must be >= 0, got ",
+              lease.keep_items()));
+        }
+        m.leases.push_back(
+            Lease{lease.team_id(), lease.expiry_tick(), lease.keep_items()});
       }
       out.payload = std::move(m);
       break;
     }
     case v1::Envelope::kReady:
-      out.payload = Ready{e.ready().team_id(), e.ready().item_index()};
+      out.payload = Ready{e.ready().team_id(), e.ready().item_index(),
+                          e.ready().blocked()};
       break;
     case v1::Envelope::kCaptureAt: {
       const auto& p = e.capture_at();
-      out.payload =
-          CaptureAt{p.team_id(), p.item_index(), p.attempt(), p.capture_tick()};
+      out.payload = CaptureAt{p.team_id(), p.item_index(), p.attempt(),
+                              p.capture_tick(), p.skip()};
       break;
     }
     case v1::Envelope::PAYLOAD_NOT_SET:

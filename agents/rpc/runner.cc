@@ -37,6 +37,11 @@ constexpr uint32_t kPointsPerDetection = 64;
 constexpr double kDeltaRaiseFactor = 1.3;
 constexpr int kDeltaRaises = 6;
 
+// Viewpoints of one group are planned this much farther apart than the
+// drones' minimum separation, so that drones holding them are not counted
+// too close by rounding.
+constexpr double kViewpointSeparationMarginM = 0.25;
+
 double WrapAngle(double a) {
   a = std::fmod(a + M_PI, 2 * M_PI);
   if (a < 0) a += 2 * M_PI;
@@ -217,6 +222,8 @@ ComputeResult Runner::CallCompute(const ComputeRequest& request) {
   *proto.mutable_object() = ToProto(request.model);
   proto.set_k(request.k);
   proto.set_parallel_teams(request.parallel_teams);
+  proto.set_drone_separation_m(options_.config.min_separation_m +
+                               kViewpointSeparationMarginM);
   proto.set_seed(options_.constellation_seed * 1000003u +
                  static_cast<uint64_t>(request.request_id));
   if (options_.constellation_budget_generations > 0) {
@@ -227,6 +234,11 @@ ComputeResult Runner::CallCompute(const ComputeRequest& request) {
   around->set_has_bounds(true);
   *around->mutable_bounds_min() = ToProto(options_.config.area_min_m);
   *around->mutable_bounds_max() = ToProto(options_.config.area_max_m);
+  for (const geo::ObjectModel& other : request.others) {
+    v1::KnownObstacle* o = around->add_others();
+    for (const geo::Vec2& p : other.footprint) *o->add_footprint() = ToProto(p);
+    o->set_height(other.height_m);
+  }
   auto call = [&](const v1::ComputeRequest& q, v1::ComputeReply& r) {
     return rpc::WithRetry([&] {
       grpc::ClientContext context;
