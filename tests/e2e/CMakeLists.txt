@@ -14,6 +14,8 @@ set(groups
     "a_ad_ob|ScenarioA/Mission.*AD_k2*:ScenarioA/Mission.*OB*"
     "a_sb_fp|ScenarioA/Mission.*SB*:ScenarioA/Mission.*FP*"
     "a_k1_k3|ScenarioA/Mission.*k1*:ScenarioA/Mission.*k3*"
+    "b_ad_ob|ScenarioB/Mission.*AD_k2*:ScenarioB/Mission.*OB*"
+    "b_sb_fp_k1|ScenarioB/Mission.*SB*:ScenarioB/Mission.*FP*:ScenarioB/Mission.*k1*"
     "loss_events|Loss/*:Events/*"
     "determinism_bad_input|MissionE2EDeterminism.*:MissionE2EBadInput.*")
 foreach(group IN LISTS groups)
