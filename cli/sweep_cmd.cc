@@ -136,7 +136,10 @@ int Sweep(const SweepFlags& f) {
       outcome.mission_id = saved->id;
       return outcome;
     }
-    if (absl::IsInvalidArgument(saved.status())) return saved.status();
+    if (absl::IsInvalidArgument(saved.status())) {
+      return storage::KeepRejectedMission(record, storage::SpoolDir(),
+                                          saved.status());
+    }
     outcome.store_error = saved.status();
     absl::StatusOr<std::string> path =
         storage::SpoolMission(record, storage::SpoolDir());

@@ -77,7 +77,9 @@ absl::StatusOr<std::unique_ptr<Store>> OpenStore(const std::string& db_flag) {
 
 absl::StatusOr<SaveOutcome> SaveOrSpool(const std::string& db_flag,
                                         const MissionRecord& record) {
-  if (absl::Status s = Validate(record); !s.ok()) return s;
+  if (absl::Status s = Validate(record); !s.ok()) {
+    return KeepRejectedMission(record, SpoolDir(), s);
+  }
   SaveOutcome outcome;
   absl::StatusOr<std::unique_ptr<Store>> store = OpenStore(db_flag);
   if (store.ok()) {
@@ -86,7 +88,9 @@ absl::StatusOr<SaveOutcome> SaveOrSpool(const std::string& db_flag,
       outcome.mission_id = saved->id;
       return outcome;
     }
-    if (absl::IsInvalidArgument(saved.status())) return saved.status();
+    if (absl::IsInvalidArgument(saved.status())) {
+      return KeepRejectedMission(record, SpoolDir(), saved.status());
+    }
     outcome.store_error = saved.status();
   } else {
     outcome.store_error = store.status();

@@ -65,6 +65,27 @@ absl::Status Reject(const fs::path& file, const std::string& reason,
 
 }  // namespace
 
+absl::Status KeepRejectedMission(const MissionRecord& record,
+                                 const std::string& spool_dir,
+                                 const absl::Status& why) {
+  const fs::path dir = fs::path(spool_dir) / "rejected";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const std::string name = record.uid.empty() ? "mission" : record.uid;
+  const fs::path path = dir / (name + ".json");
+  absl::Status written =
+      ec ? absl::InternalError(ec.message())
+         : WriteDurably(path.string(),
+                        ToJson(record, JsonDetail::kFull).dump());
+  if (!written.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(why.message(), "; the record could not be kept either (",
+                     written.message(), ")"));
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat(why.message(), "; the mission is kept in ", path.string()));
+}
+
 absl::StatusOr<std::string> SpoolMission(const MissionRecord& record,
                                          const std::string& spool_dir) {
   if (absl::Status s = Validate(record); !s.ok()) return s;

@@ -33,6 +33,13 @@ struct FlushReport {
 absl::StatusOr<FlushReport> FlushSpool(Store& store,
                                        const std::string& spool_dir);
 
+// A record the store refuses as invalid is kept, not lost: written as is to
+// <spool_dir>/rejected/<uid>.json. Returns INVALID_ARGUMENT with `why` and
+// the file's path (or, when even that fails, why it could not be written).
+absl::Status KeepRejectedMission(const MissionRecord& record,
+                                 const std::string& spool_dir,
+                                 const absl::Status& why);
+
 // The *.json files waiting in spool_dir, sorted.
 std::vector<std::string> SpooledFiles(const std::string& spool_dir);
 

@@ -124,12 +124,20 @@ TEST_F(SpoolTest, UnreadableFilesAreSetAsideWithTheReason) {
   EXPECT_TRUE(fs::exists(SpoolDir() + "/rejected/broken.json"));
 }
 
-TEST_F(SpoolTest, InvalidRecordIsNeitherStoredNorSpooled) {
+TEST_F(SpoolTest, InvalidRecordIsNeitherStoredNorSpooledButKept) {
   MissionRecord bad = MakeSampleMission(25);
   bad.k = 0;
   absl::StatusOr<SaveOutcome> outcome = SaveOrSpool(conninfo_, bad);
   EXPECT_EQ(outcome.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_TRUE(SpooledFiles(SpoolDir()).empty());
+  EXPECT_EQ(StoredCount(), 0);
+  // Nothing lost: the record waits under rejected/, and the error names the
+  // field and the file.
+  const fs::path kept = fs::path(SpoolDir()) / "rejected" / (bad.uid + ".json");
+  EXPECT_TRUE(fs::exists(kept));
+  EXPECT_NE(outcome.status().message().find("k"), std::string::npos);
+  EXPECT_NE(outcome.status().message().find(kept.string()), std::string::npos)
+      << outcome.status().message();
 }
 
 }  // namespace

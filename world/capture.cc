@@ -10,6 +10,29 @@
 namespace simcov::world {
 namespace {
 
+// The object of interest whose footprint is nearest the partition's centre
+// (horizontally), -1 when there is none: whom a group that fails before
+// its samples are cast was meant for.
+int NearestObject(const SceneModel& scene,
+                  const std::array<geo::Vec3, 4>& partition) {
+  geo::Vec2 centre = geo::Vec2::Zero();
+  for (const geo::Vec3& c : partition) centre += c.head<2>() / 4;
+  int best = -1;
+  double best_d = 0;
+  for (int i = 0; i < scene.object_count(); ++i) {
+    const Shape& s = scene.shapes()[i];
+    if (!s.present || s.footprint.size() < 3) continue;
+    const double d = geo::PointInPolygon(s.footprint, centre)
+                         ? 0
+                         : geo::DistanceToBoundary(s.footprint, centre);
+    if (best < 0 || d < best_d) {
+      best = i;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
 struct Projection {
   double x_px;     // from the image centre, right
   double y_px;     // from the image centre, down
@@ -182,6 +205,7 @@ GroupResult CaptureValidator::Evaluate(
   r.group_id = req.group_id;
   for (const CaptureMember& m : members) r.drone_ids.push_back(m.drone_id);
   r.partition = req.partition;
+  r.object_index = NearestObject(caster_->scene(), req.partition);
   auto fail = [&](CaptureOutcome o, std::string reason) {
     r.outcome = o;
     r.reason = std::move(reason);
@@ -341,11 +365,11 @@ GroupResult CaptureValidator::Evaluate(
     }
     if (ok) to_mark.emplace_back(h, q);
   }
+  int most_hit = -1;
   for (const auto& [shape, hits] : hits_per_object) {
-    if (r.object_index < 0 || hits > hits_per_object[r.object_index]) {
-      r.object_index = shape;
-    }
+    if (most_hit < 0 || hits > hits_per_object[most_hit]) most_hit = shape;
   }
+  if (most_hit >= 0) r.object_index = most_hit;
   if (on_object == 0) {
     return fail(CaptureOutcome::kNoSurface,
                 "no object of interest lies behind the partition");

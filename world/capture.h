@@ -60,7 +60,8 @@ struct GroupResult {
   std::vector<int> drone_ids;
   std::array<geo::Vec3, 4> partition{};  // as the group requested, metres
   // Object of interest most of the partition's samples lie on (index into
-  // the scene's objects), -1 when none.
+  // the scene's objects); when none does (or the group failed before its
+  // samples were cast), the object nearest the partition; -1 without any.
   int object_index = -1;
   std::string object_id;  // its scenario id, filled in by the simulation
 };

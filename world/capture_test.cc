@@ -118,6 +118,8 @@ TEST_F(CaptureTest, RejectsTooLittleOverlap) {
   const GroupResult r = validator_->Evaluate(Pair(10, 8, Request(1.5)), 1);
   EXPECT_EQ(r.outcome, CaptureOutcome::kLowOverlap) << r.reason;
   EXPECT_NEAR(r.min_overlap_fraction, (11.547 - 8) / 11.547, 0.01);
+  // Refused before any sample was cast, it still names its object.
+  EXPECT_EQ(r.object_index, 0);
   EXPECT_EQ(Covered(), 0);
 }
 

@@ -42,6 +42,12 @@ constexpr int kDeltaRaises = 6;
 // too close by rounding.
 constexpr double kViewpointSeparationMarginM = 0.25;
 
+// Neighbouring images are planned to overlap this much (Eq. 3 asks for
+// half): the world measures the overlap of the real image footprints, which
+// with unequal distances (k = 3) and holding errors comes out a few percent
+// under the planner's along-wall figure.
+constexpr double kPlannedOverlap = 0.55;
+
 double WrapAngle(double a) {
   a = std::fmod(a + M_PI, 2 * M_PI);
   if (a < 0) a += 2 * M_PI;
@@ -224,6 +230,7 @@ ComputeResult Runner::CallCompute(const ComputeRequest& request) {
   proto.set_parallel_teams(request.parallel_teams);
   proto.set_drone_separation_m(options_.config.min_separation_m +
                                kViewpointSeparationMarginM);
+  proto.set_min_overlap_fraction(kPlannedOverlap);
   proto.set_seed(options_.constellation_seed * 1000003u +
                  static_cast<uint64_t>(request.request_id));
   if (options_.constellation_budget_generations > 0) {

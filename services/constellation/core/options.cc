@@ -87,6 +87,10 @@ absl::Status Options::Validate() const {
       safe_distance_m > 1e3) {
     return Bad("safe_distance_m", "in (0, 1000]", safe_distance_m);
   }
+  if (!Finite(min_overlap_fraction) || min_overlap_fraction < 0.5 ||
+      min_overlap_fraction > 0.95) {
+    return Bad("min_overlap_fraction", "in [0.5, 0.95]", min_overlap_fraction);
+  }
   if (!Finite(drone_separation_m) || drone_separation_m < 0 ||
       drone_separation_m > 1e3) {
     return Bad("drone_separation_m", "in [0, 1000]", drone_separation_m);

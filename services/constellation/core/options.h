@@ -37,6 +37,9 @@ struct Options {
   double match_b_per_rad = 2.0;  // J_me steepness b, 1/rad, > 0
   double safe_distance_m = 3.0;  // viewpoint to any surface/obstacle, m, > 0
   double drone_separation_m = 3.0;  // between viewpoints of one group, m, >= 0
+  // Eq. (3): least overlap of neighbouring images (fraction of the wider
+  // footprint along the partition), [0.5, 0.95].
+  double min_overlap_fraction = 0.5;
   DeltaMode delta_mode = DeltaMode::kOptimised;
   double fixed_delta_px_per_m = 0;   // used with kFixed, (0, delta_max]
   double delta_min_px_per_m = 10.0;  // lower delta limit of Eq. (1), px/m

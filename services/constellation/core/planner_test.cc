@@ -59,7 +59,8 @@ void ExpectConstellationsSeePartitions(const Request& r, const Plan& plan) {
         in_b += ib;
         both += ia && ib;
       }
-      EXPECT_GE(both, 0.5 * std::max(in_a, in_b) - 2) << p.geom.Id();
+      EXPECT_GE(both, r.options.min_overlap_fraction * std::max(in_a, in_b) - 2)
+          << p.geom.Id();
     }
   }
 }
@@ -68,6 +69,17 @@ TEST(PlannerTest, BoxConstellationsSatisfyEq3ForK1To3) {
   for (int k : {1, 2, 3}) {
     SCOPED_TRACE(k);
     const Request r = testing::BoxRequest({3, -2}, {20, 12}, 18, k);
+    const Plan plan = MustPlan(r);
+    EXPECT_EQ(plan.infeasible, 0);
+    ExpectConstellationsSeePartitions(r, plan);
+  }
+}
+
+TEST(PlannerTest, LargerRequiredOverlapIsMet) {
+  for (int k : {2, 3}) {
+    SCOPED_TRACE(k);
+    Request r = testing::BoxRequest({3, -2}, {20, 12}, 18, k);
+    r.options.min_overlap_fraction = 0.55;
     const Plan plan = MustPlan(r);
     EXPECT_EQ(plan.infeasible, 0);
     ExpectConstellationsSeePartitions(r, plan);
@@ -414,6 +426,10 @@ TEST(PlannerTest, BadInputNamesTheField) {
       {[](Request& r) { r.options.camera.focal_px = 1500; }, "camera"},
       {[](Request& r) { r.options.population = 1024; }, "budget.population"},
       {[](Request& r) { r.options.generations = 0; }, "budget.generations"},
+      {[](Request& r) { r.options.min_overlap_fraction = 0.4; },
+       "min_overlap_fraction"},
+      {[](Request& r) { r.options.min_overlap_fraction = std::nan(""); },
+       "min_overlap_fraction"},
       {[](Request& r) { r.options.wall_indices = {7}; }, "wall_indices[0]"},
       {[](Request& r) {
          r.options.delta_mode = DeltaMode::kFixed;

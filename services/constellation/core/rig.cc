@@ -350,7 +350,9 @@ Evaluation RigProblem::Evaluate(const std::vector<double>& x) const {
     const double overlap = std::min(offsets[i] + wi / 2, offsets[j] + wj / 2) -
                            std::max(offsets[i] - wi / 2, offsets[j] - wj / 2);
     ev.violation[kOverlapViolation] +=
-        std::max(0.0, 0.5 * std::max(wi, wj) - overlap) / width_m_;
+        std::max(0.0,
+                 options_.min_overlap_fraction * std::max(wi, wj) - overlap) /
+        width_m_;
   }
   if (k_ >= 2) {
     ev.depth_error_m /= (k_ - 1);

@@ -91,6 +91,9 @@ Request FromProto(const v1::ComputeRequest& in) {
   if (in.has_delta_min_px_per_m()) {
     o.delta_min_px_per_m = in.delta_min_px_per_m();
   }
+  if (in.has_min_overlap_fraction()) {
+    o.min_overlap_fraction = in.min_overlap_fraction();
+  }
   o.delta_mode = in.delta_mode() == v1::DELTA_MODE_FIXED
                      ? DeltaMode::kFixed
                      : DeltaMode::kOptimised;
