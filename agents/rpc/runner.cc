@@ -13,6 +13,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "agents/core/agent.h"
 #include "agents/rpc/convert.h"
 #include "services/common/client.h"
@@ -100,6 +101,8 @@ class Runner {
   absl::Status OpenStreams();
   void Dispatch(const TickOutput& out, int64_t tick);
   void Record(const TickOutput& out, const TickInput& in);
+  // Debug log of the protocol steps that change who holds what.
+  void LogProtocol(const Envelope& e) const;
   v1::DriveCommand Command(const TickOutput& out, uint64_t tick,
                            const v1::Observation& obs) const;
   absl::Status Leave(int64_t tick, const geo::Vec3& position);
@@ -382,6 +385,39 @@ ComputeResult Runner::CallCompute(const ComputeRequest& request) {
   return out;
 }
 
+void Runner::LogProtocol(const Envelope& e) const {
+  const DroneId id = options_.config.id;
+  const double t = e.sent_tick * tick_s_;
+  if (const auto* d = std::get_if<Decision>(&e.payload)) {
+    for (const TeamAssignment& team : d->teams) {
+      spdlog::debug(
+          "drone {} t={:.1f}: decision of auction {} (object {}): team {} "
+          "[{}] takes {} constellations",
+          id, t, d->auction_id, d->object_id, team.team_id,
+          absl::StrJoin(team.members, " "), team.partitions.size());
+    }
+  } else if (const auto* c = std::get_if<CaptureAt>(&e.payload)) {
+    if (c->skip) {
+      spdlog::debug("drone {} t={:.1f}: team {} gives constellation {} up", id,
+                    t, c->team_id, c->item_index);
+    }
+  } else if (const auto* r = std::get_if<Ready>(&e.payload)) {
+    if (r->blocked) {
+      spdlog::debug(
+          "drone {} t={:.1f}: viewpoint of constellation {} of team {} is "
+          "blocked",
+          id, t, r->item_index, r->team_id);
+    }
+  } else if (const auto* h = std::get_if<Heartbeat>(&e.payload)) {
+    for (const Lease& l : h->leases) {
+      if (l.keep_items > 0) {
+        spdlog::debug("drone {} t={:.1f}: team {} asked to keep {} only", id, t,
+                      l.team_id, l.keep_items);
+      }
+    }
+  }
+}
+
 void Runner::Dispatch(const TickOutput& out, int64_t tick) {
   auto ticks = [&](double s) {
     return std::max<int64_t>(
@@ -431,7 +467,9 @@ void Runner::Record(const TickOutput& out, const TickInput& in) {
     timeline_.role = change.to;
     timeline_.role_since_s = at;
   }
+  const bool debug = spdlog::should_log(spdlog::level::debug);
   for (const Envelope& e : out.outbox) {
+    if (debug) LogProtocol(e);
     if (const auto* a = std::get_if<ObjectAnnouncement>(&e.payload)) {
       if (a->withdrawn) {
         timeline_.objects.erase(a->object_id);
