@@ -1553,6 +1553,8 @@ void Agent::CompleteItem(bool captured) {
   m.last_ready_tick = -1000000;
   m.item_started_tick = tick_;
   m.skip_requested = false;
+  m.nearest_m = std::numeric_limits<double>::infinity();
+  m.nearest_tick = tick_;
   if (m.progress >= m.limit) {
     // Every constellation captured: back to exploring (or to the auction
     // this drone runs beside its team).
@@ -1577,8 +1579,15 @@ void Agent::CoverStep() {
   // was made is not flown to; the team gives the constellation up.
   const std::optional<double> under =
       obstacles_.HeightUnder(Xy(vp.position_m), kViewpointClearanceM);
+  // So is one this member has come no nearer for stuck_s while confirmed
+  // (something it cannot see holds it, such as a roof below it).
+  if (!m.confirmed || d < m.nearest_m - 0.3 || at) {
+    m.nearest_m = std::min(m.nearest_m, d);
+    m.nearest_tick = tick_;
+  }
+  const bool stuck = tick_ - m.nearest_tick > config_.Ticks(config_.stuck_s);
   const bool blocked =
-      under && *under > vp.position_m.z() - kViewpointClearanceM;
+      stuck || (under && *under > vp.position_m.z() - kViewpointClearanceM);
   if (blocked) {
     Hover();
   } else {

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -221,6 +222,9 @@ class Agent {
     int failed_attempts = 0;  // refused captures of the current item
     int64_t awaiting_since_tick = 0;
     int64_t item_started_tick = 0;  // when the team started on the item
+    // Nearest this member came to its viewpoint of the item, and when.
+    double nearest_m = std::numeric_limits<double>::infinity();
+    int64_t nearest_tick = 0;
     // Leader only: a member reported its viewpoint unreachable.
     bool skip_requested = false;
     // Leader only.

@@ -112,6 +112,7 @@ absl::Status Config::Validate() const {
       {"observe_timeout_s", observe_timeout_s},
       {"service_retry_s", service_retry_s},
       {"item_timeout_s", item_timeout_s},
+      {"stuck_s", stuck_s},
   };
   for (const Named& n : positives) {
     if (absl::Status s = Positive(n.name, n.value); !s.ok()) return s;

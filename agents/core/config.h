@@ -40,6 +40,10 @@ struct Config {
   // A team leader gives a constellation up that was not captured this long
   // after the team started on it (a viewpoint nobody can reach), s.
   double item_timeout_s = 240;
+  // A member that has come no nearer its viewpoint for this long (blocked
+  // by something it cannot see, e.g. an unknown roof below) reports it
+  // unreachable, s.
+  double stuck_s = 60;
   double load_per_item_s = 10;  // load of one pending own constellation, s
   // AD: a confirmed team gives the tail of its constellations back to be
   // auctioned to free drones when at least this many would go (0 = never).
