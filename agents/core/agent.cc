@@ -28,6 +28,8 @@ constexpr double kDescendRadiusM = 4;
 // A viewpoint nearer a known building than this (horizontally, below its
 // roof) cannot be reached, m.
 constexpr double kViewpointClearanceM = 1;
+// Given-up constellations of an object are planned again at most this often.
+constexpr int kMaxReplans = 2;
 
 // Peers on a collision course within this range and time are avoided.
 constexpr double kAvoidRangeM = 30;
@@ -126,6 +128,7 @@ TickOutput Agent::Step(const TickInput& in) {
   RunMemberTimers();
   RunLedgers();
   AdoptOrphans();
+  ReplanSkipped();
   RunAuctioneer();
   Behave();
   MaybeHeartbeat();
@@ -547,6 +550,7 @@ void Agent::OnReady(DroneId from, const Ready& m) {
 }
 
 void Agent::OnCaptureAt(DroneId from, const CaptureAt& m) {
+  if (m.skip) NoteSkipped(m.team_id, m.item_index);
   if (!team_ || team_->team.team_id != m.team_id ||
       from != team_->team.members.front()) {
     return;
@@ -602,6 +606,28 @@ void Agent::HandleServiceResults(const TickInput& in) {
         continue;
       }
       observation_->plan = r.plan;
+      continue;
+    }
+    if (auto again = skipped_replans_.find(r.request_id);
+        again != skipped_replans_.end()) {
+      const ObjectId id = again->second;
+      skipped_replans_.erase(again);
+      auto book = book_.find(id);
+      if (!r.ok || book == book_.end()) continue;  // retried if replans allow
+      ObjectBook& b = book->second;
+      int next_id = 0;
+      for (const Partition& p : b.plan.partitions) {
+        next_id = std::max(next_id, p.id + 1);
+      }
+      for (ItemState& s : b.state) {
+        if (s == ItemState::kSkipped) s = ItemState::kDone;
+      }
+      for (Partition p : r.plan.partitions) {
+        p.id = next_id++;
+        b.plan.partitions.push_back(std::move(p));
+        b.state.push_back(ItemState::kFree);
+      }
+      next_request_tick_ = std::min(next_request_tick_, tick_);
       continue;
     }
     if (auto adopt = adopt_requests_.find(r.request_id);
@@ -1304,7 +1330,56 @@ void Agent::MarkProgress(TeamLedger& ledger, int progress) {
   auto it = book_.find(ledger.object_id);
   if (it == book_.end()) return;
   for (int i = 0; i < progress; ++i) {
-    it->second.state[ledger.item_indices[i]] = ItemState::kDone;
+    ItemState& s = it->second.state[ledger.item_indices[i]];
+    if (s != ItemState::kSkipped) s = ItemState::kDone;
+  }
+}
+
+void Agent::NoteSkipped(TeamId team, int item_index) {
+  auto ledger = ledgers_.find(team);
+  if (ledger == ledgers_.end() || item_index < 0 ||
+      item_index >= static_cast<int>(ledger->second.item_indices.size())) {
+    return;
+  }
+  auto book = book_.find(ledger->second.object_id);
+  if (book == book_.end()) return;
+  book->second.state[ledger->second.item_indices[item_index]] =
+      ItemState::kSkipped;
+}
+
+void Agent::ReplanSkipped() {
+  for (auto it = book_.begin(); it != book_.end();) {
+    ObjectBook& book = it->second;
+    bool skipped = false, pending = false;
+    std::set<int> walls;
+    for (size_t i = 0; i < book.state.size(); ++i) {
+      if (book.state[i] == ItemState::kSkipped) {
+        skipped = true;
+        walls.insert(book.plan.partitions[i].surface_index);
+      } else if (book.state[i] != ItemState::kDone) {
+        pending = true;
+      }
+    }
+    bool waiting = false;
+    for (const auto& [request, object] : skipped_replans_) {
+      waiting = waiting || object == book.id;
+    }
+    if (!skipped || pending || waiting) {
+      ++it;
+      continue;
+    }
+    if (book.replans >= kMaxReplans) {
+      it = book_.erase(it);  // given up for good
+      continue;
+    }
+    ++book.replans;
+    const RequestId request = next_request_++;
+    skipped_replans_[request] = book.id;
+    ComputeRequest r = MakeComputeRequest(request, book.id, book.model, 1);
+    r.wall_indices.assign(walls.begin(), walls.end());
+    r.fixed_delta_px_per_m = book.plan.delta_px_per_m;
+    out_->compute_requests.push_back(std::move(r));
+    ++it;
   }
 }
 
@@ -1367,7 +1442,12 @@ void Agent::KeepOnly(int keep_items) {
 ComputeRequest Agent::MakeComputeRequest(RequestId request, ObjectId id,
                                          const geo::ObjectModel& model,
                                          int parallel_teams) const {
-  ComputeRequest r{request, id, model, config_.k, parallel_teams, {}};
+  ComputeRequest r;
+  r.request_id = request;
+  r.object_id = id;
+  r.model = model;
+  r.k = config_.k;
+  r.parallel_teams = parallel_teams;
   std::set<ObjectId> added = {id};
   for (const auto& [other, book] : book_) {
     if (added.insert(other).second) r.others.push_back(book.model);
@@ -1603,6 +1683,7 @@ void Agent::CoverStep() {
     Broadcast(CaptureAt{m.team.team_id, m.progress, m.attempt, 0,
                         /*skip=*/true},
               /*loopback=*/false);
+    NoteSkipped(m.team.team_id, m.progress);  // this drone's own auction
     CompleteItem(/*captured=*/false);
     return;
   }

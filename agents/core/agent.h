@@ -143,12 +143,15 @@ class Agent {
   };
 
   // --- Auctioneer (Algorithm 1) --------------------------------------------
-  enum class ItemState { kFree, kOffered, kAssigned, kDone };
+  // kSkipped: a team gave it up (unreachable viewpoint); planned again
+  // once nothing else of the object is pending.
+  enum class ItemState { kFree, kOffered, kAssigned, kDone, kSkipped };
   struct ObjectBook {
     ObjectId id = 0;
     geo::ObjectModel model;
     ConstellationPlan plan;
     std::vector<ItemState> state;
+    int replans = 0;  // of given-up constellations
   };
   enum class AuctionPhase {
     kIdle,
@@ -290,6 +293,13 @@ class Agent {
   double EtaS(const geo::Vec3& from,
               const std::vector<OfferedItem>& items) const;
   void MarkProgress(TeamLedger& ledger, int progress);
+  // Team `team` gave its constellation `item_index` up: if this drone
+  // auctions it, it is planned again later.
+  void NoteSkipped(TeamId team, int item_index);
+  // Objects whose only pending constellations were given up are planned
+  // again for those walls, with what is known now (at most kMaxReplans
+  // times; then they are given up for good).
+  void ReplanSkipped();
   // AD: free drones answered a role request and no constellation is free:
   // ask the team with the longest queue to give its tail back.
   bool ShareLongestQueue(int free_drones);
@@ -380,6 +390,7 @@ class Agent {
   std::optional<CurrentAuction> auction_;
   std::map<TeamId, TeamLedger> ledgers_;
   std::map<RequestId, ObjectId> pending_compute_;
+  std::map<RequestId, ObjectId> skipped_replans_;
 
   // Bidder / member.
   std::optional<OutstandingBid> bid_;

@@ -173,12 +173,13 @@ void ObstacleMap::SetFootprint(long long id, const geo::Polygon& footprint,
   for (auto& f : footprints_) {
     if (f.id == id) {
       f.hull = std::move(hull);
+      f.outline = footprint;
       f.height_m = height_m;
       ++version_;
       return;
     }
   }
-  footprints_.push_back({id, std::move(hull), height_m});
+  footprints_.push_back({id, std::move(hull), height_m, footprint});
   ++version_;
 }
 
@@ -200,8 +201,8 @@ std::optional<double> ObstacleMap::HeightUnder(const geo::Vec2& p,
                                                double margin_m) const {
   std::optional<double> tallest;
   for (const auto& f : footprints_) {
-    if (!geo::PointInPolygon(f.hull, p) &&
-        geo::DistanceToBoundary(f.hull, p) > margin_m) {
+    if (!geo::PointInPolygon(f.outline, p) &&
+        geo::DistanceToBoundary(f.outline, p) > margin_m) {
       continue;
     }
     if (!tallest || f.height_m > *tallest) tallest = f.height_m;

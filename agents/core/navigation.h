@@ -49,9 +49,10 @@ class ObstacleMap {
   // merged with a known point nearer than `radius_m`.
   void AddPoint(const geo::Vec2& p, double radius_m);
 
-  // The tallest known object whose footprint hull is within `margin_m` of
-  // `p` (horizontally), metres; nullopt when none is. Infinite for an
-  // object of unknown height.
+  // The tallest known object whose footprint (the polygon itself, not its
+  // hull: a drone in an L's inner corner is beside the building, not over
+  // it) is within `margin_m` of `p` (horizontally), metres; nullopt when
+  // none is. Infinite for an object of unknown height.
   std::optional<double> HeightUnder(const geo::Vec2& p, double margin_m) const;
   // The tallest known object whose footprint hull, grown by `margin_m`,
   // the segment from `a` to `b` enters (horizontally), metres; nullopt when
@@ -74,6 +75,7 @@ class ObstacleMap {
     long long id;
     geo::Polygon hull;
     double height_m;
+    geo::Polygon outline;  // the footprint itself (may be concave)
   };
   struct Point {
     geo::Vec2 p;

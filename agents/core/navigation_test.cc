@@ -128,6 +128,16 @@ TEST(ObstacleMapTest, HeightAlongIsTheTallestFootprintTheSegmentEnters) {
   EXPECT_DOUBLE_EQ(*map.HeightAlong({0, -20}, {0, 30}, 1.5), 25);  // both
 }
 
+TEST(ObstacleMapTest, HeightUnderFollowsAConcaveFootprint) {
+  ObstacleMap map;
+  // An L: its inner corner is inside the hull but beside the building.
+  map.SetFootprint(1, {{0, 0}, {30, 0}, {30, 15}, {15, 15}, {15, 35}, {0, 35}},
+                   24);
+  EXPECT_DOUBLE_EQ(*map.HeightUnder({5, 5}, 1.5), 24);
+  EXPECT_DOUBLE_EQ(*map.HeightUnder({16, 16}, 1.5), 24);  // 1 m off the wall
+  EXPECT_FALSE(map.HeightUnder({22, 22}, 1.5).has_value());
+}
+
 TEST(ObstacleMapTest, HeightUnderIsTheTallestFootprintNearby) {
   ObstacleMap map;
   EXPECT_FALSE(map.HeightUnder({0, 0}, 1.5).has_value());

@@ -132,6 +132,10 @@ struct ComputeRequest {
   // The other buildings the drone knows (footprint + height): viewpoints
   // keep the safe distance from them and see past them.
   std::vector<geo::ObjectModel> others;
+  // Plan only these walls (empty: all), at this fixed resolution (0: by
+  // Eq. 1), e.g. to plan given-up constellations again.
+  std::vector<int> wall_indices;
+  double fixed_delta_px_per_m = 0;
 };
 struct ComputeResult {
   RequestId request_id = 0;

@@ -234,6 +234,13 @@ ComputeResult Runner::CallCompute(const ComputeRequest& request) {
   proto.set_drone_separation_m(options_.config.min_separation_m +
                                kViewpointSeparationMarginM);
   proto.set_min_overlap_fraction(kPlannedOverlap);
+  for (int w : request.wall_indices) {
+    proto.add_wall_indices(static_cast<uint32_t>(w));
+  }
+  if (request.fixed_delta_px_per_m > 0) {
+    proto.set_delta_mode(v1::DELTA_MODE_FIXED);
+    proto.set_delta_px_per_m(request.fixed_delta_px_per_m);
+  }
   proto.set_seed(options_.constellation_seed * 1000003u +
                  static_cast<uint64_t>(request.request_id));
   if (options_.constellation_budget_generations > 0) {
