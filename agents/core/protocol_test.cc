@@ -48,6 +48,16 @@ std::vector<Sent<T>> SentBy1(const FakeWorld& world, int64_t from_tick = 0) {
   return out;
 }
 
+// The envelopes of type T for scripted drone `id` since the last call.
+template <class T>
+std::vector<T> ReceivedBy(FakeWorld& world, DroneId id) {
+  std::vector<T> out;
+  for (Envelope& e : world.TakeFor(id)) {
+    if (T* p = std::get_if<T>(&e.payload)) out.push_back(*p);
+  }
+  return out;
+}
+
 bool RunUntil(FakeWorld& world, const std::function<bool()>& done,
               double max_s) {
   const double end = world.time_s() + max_s;
@@ -60,6 +70,27 @@ bool RunUntil(FakeWorld& world, const std::function<bool()>& done,
 
 void RunTicks(FakeWorld& world, int64_t ticks) {
   for (int64_t i = 0; i < ticks; ++i) world.Step();
+}
+
+// Drone 2, at `at`, answers drone 1's role request and bids in the auction
+// that follows; `offer` and the first team of drone 1's decision (within
+// `decide_s`) come back. False when either never came.
+bool BidAsDrone2(FakeWorld& world, const geo::Vec3& at, double decide_s,
+                 ConstellationOffer& offer, TeamAssignment& team) {
+  world.Inject(2, 1, RoleReply{Role::kExplore, at, 0});
+  if (!RunUntil(
+          world, [&] { return !SentBy1<ConstellationOffer>(world).empty(); },
+          2)) {
+    return false;
+  }
+  offer = SentBy1<ConstellationOffer>(world)[0].payload;
+  world.Inject(2, 1, Bid{offer.auction_id, 0.1, 0, 0.1, at});
+  if (!RunUntil(
+          world, [&] { return !SentBy1<Decision>(world).empty(); }, decide_s)) {
+    return false;
+  }
+  team = SentBy1<Decision>(world)[0].payload.teams[0];
+  return true;
 }
 
 ConstellationOffer OfferFrom(DroneId auctioneer, int64_t seq,
@@ -104,6 +135,19 @@ class BidderTest : public ::testing::Test {
     world_.SetScriptedPosition(2, {10, 0, 6});
     world_.SetScriptedPosition(3, {-10, 0, 6});
     RunTicks(world_, 20);
+  }
+  // Drone 2 offers `offer`, drone 1 bids, and drone 2 puts it into a team
+  // with `members` (the first leads) and confirms it with a 300-tick lease.
+  TeamId JoinConfirmed(const ConstellationOffer& offer,
+                       std::vector<DroneId> members) {
+    world_.Inject(2, 0, offer);
+    RunTicks(world_, 3);
+    const Decision decision = DecisionFor(offer, std::move(members));
+    world_.Inject(2, 0, decision);
+    RunTicks(world_, 3);
+    const TeamId team = decision.teams[0].team_id;
+    world_.Inject(2, 1, Confirm{offer.auction_id, team, world_.tick() + 300});
+    return team;
   }
   FakeWorld world_;
 };
@@ -228,13 +272,7 @@ TEST_F(BidderTest, ConfirmedMemberHoldsUntilTheLeaseLapses) {
 TEST_F(BidderTest, TeammateThatFailsMidTeamIsReleased) {
   const int64_t t0 = world_.tick();
   const auto offer = OfferFrom(2, 1, {5, 0, 6}, t0);
-  world_.Inject(2, 0, offer);
-  RunTicks(world_, 3);
-  const Decision decision = DecisionFor(offer, {1, 3});
-  const TeamId team = decision.teams[0].team_id;
-  world_.Inject(2, 0, decision);
-  RunTicks(world_, 3);
-  world_.Inject(2, 1, Confirm{offer.auction_id, team, world_.tick() + 300});
+  const TeamId team = JoinConfirmed(offer, {1, 3});
   // The auctioneer keeps renewing; teammate 3 is never heard from again.
   const int64_t confirmed = world_.tick();
   RunUntil(
@@ -322,13 +360,7 @@ TEST_F(BidderTest, MemberCatchesUpWithConstellationsTheLeaderGaveUp) {
   const int64_t t0 = world_.tick();
   auto offer = OfferFrom(2, 1, {5, 0, 6}, t0);
   offer.items.push_back({2, 0, geo::Vec3(13, 0, 6)});
-  world_.Inject(2, 0, offer);
-  RunTicks(world_, 3);
-  const Decision decision = DecisionFor(offer, {3, 1});  // 3 leads
-  const TeamId team = decision.teams[0].team_id;
-  world_.Inject(2, 0, decision);
-  RunTicks(world_, 3);
-  world_.Inject(2, 1, Confirm{offer.auction_id, team, world_.tick() + 300});
+  const TeamId team = JoinConfirmed(offer, {3, 1});
   RunTicks(world_, 3);
   ASSERT_EQ(world_.agent(1).holding()->partition_ids.size(), 3u);
   // The leader skips constellation 1 (so it gave 0 up too, or captured it).
@@ -342,13 +374,7 @@ TEST_F(BidderTest, MemberCatchesUpWithConstellationsTheLeaderGaveUp) {
 TEST_F(BidderTest, LeaderGivesUpAViewpointInsideABuildingItLearntOf) {
   const int64_t t0 = world_.tick();
   const auto offer = OfferFrom(2, 1, {5, 0, 6}, t0);
-  world_.Inject(2, 0, offer);
-  RunTicks(world_, 3);
-  const Decision decision = DecisionFor(offer, {1, 3});  // drone 1 leads
-  const TeamId team = decision.teams[0].team_id;
-  world_.Inject(2, 0, decision);
-  RunTicks(world_, 3);
-  world_.Inject(2, 1, Confirm{offer.auction_id, team, world_.tick() + 300});
+  JoinConfirmed(offer, {1, 3});
   RunTicks(world_, 3);
   ASSERT_EQ(world_.agent(1).holding()->partition_ids.size(), 2u);
   // A building found meanwhile stands where drone 1's first viewpoint is.
@@ -392,14 +418,9 @@ class AuctioneerTest : public ::testing::Test {
         << "drone 1 never finished observing";
     EXPECT_EQ(world_.agent(1).own_objects(), 1);
   }
-  // The envelopes for scripted drone `id` since the last call.
   template <class T>
   std::vector<T> Received(DroneId id) {
-    std::vector<T> out;
-    for (Envelope& e : world_.TakeFor(id)) {
-      if (T* p = std::get_if<T>(&e.payload)) out.push_back(*p);
-    }
-    return out;
+    return ReceivedBy<T>(world_, id);
   }
   FakeWorld world_;
 };
@@ -544,14 +565,9 @@ TEST_F(AuctioneerTest, LostAckWithdrawsTheTeamAndReauctions) {
 
 TEST_F(AuctioneerTest, FailedMemberLeaseLapsesBeforeTheReauction) {
   BecomeAuctioneer();
-  world_.Inject(2, 1, RoleReply{Role::kExplore, {0, -20, 6}, 0});
-  ASSERT_TRUE(RunUntil(
-      world_, [&] { return !SentBy1<ConstellationOffer>(world_).empty(); }, 2));
-  const auto offer = SentBy1<ConstellationOffer>(world_)[0].payload;
-  world_.Inject(2, 1, Bid{offer.auction_id, 0.1, 0, 0.1, {0, -20, 6}});
-  ASSERT_TRUE(RunUntil(
-      world_, [&] { return !SentBy1<Decision>(world_).empty(); }, 2));
-  const TeamAssignment team = SentBy1<Decision>(world_)[0].payload.teams[0];
+  ConstellationOffer offer;
+  TeamAssignment team;
+  ASSERT_TRUE(BidAsDrone2(world_, {0, -20, 6}, 2, offer, team));
   world_.Inject(2, 1, Ack{offer.auction_id, team.team_id});
   ASSERT_TRUE(RunUntil(
       world_, [&] { return world_.agent(1).holding().has_value(); }, 2));
@@ -599,11 +615,7 @@ class ShareTest : public ::testing::Test {
   }
   template <class T>
   std::vector<T> Received(DroneId id) {
-    std::vector<T> out;
-    for (Envelope& e : world_.TakeFor(id)) {
-      if (T* p = std::get_if<T>(&e.payload)) out.push_back(*p);
-    }
-    return out;
+    return ReceivedBy<T>(world_, id);
   }
   FakeWorld world_;
 };
@@ -611,14 +623,9 @@ class ShareTest : public ::testing::Test {
 TEST_F(ShareTest, LongQueueIsSharedOnlyAfterTheMembersGaveItBack) {
   ASSERT_TRUE(RunUntil(
       world_, [&] { return !SentBy1<RoleRequest>(world_).empty(); }, 400));
-  world_.Inject(2, 1, RoleReply{Role::kExplore, {0, -25, 6}, 0});
-  ASSERT_TRUE(RunUntil(
-      world_, [&] { return !SentBy1<ConstellationOffer>(world_).empty(); }, 2));
-  const auto offer = SentBy1<ConstellationOffer>(world_)[0].payload;
-  world_.Inject(2, 1, Bid{offer.auction_id, 0.1, 0, 0.1, {0, -25, 6}});
-  ASSERT_TRUE(RunUntil(
-      world_, [&] { return !SentBy1<Decision>(world_).empty(); }, 8));
-  const TeamAssignment team = SentBy1<Decision>(world_)[0].payload.teams[0];
+  ConstellationOffer offer;
+  TeamAssignment team;
+  ASSERT_TRUE(BidAsDrone2(world_, {0, -25, 6}, 8, offer, team));
   const int all = static_cast<int>(team.partitions.size());
   ASSERT_GE(all, 8) << "the building should give a long queue";
   world_.Inject(2, 1, Ack{offer.auction_id, team.team_id});
@@ -639,14 +646,17 @@ TEST_F(ShareTest, LongQueueIsSharedOnlyAfterTheMembersGaveItBack) {
     h.team_items = holds;
     world_.Inject(2, 0, h);
   };
+  // Drones 3 and 4 say they are free whenever drone 1 asks.
+  auto free34 = [&] {
+    if (Received<RoleRequest>(3).empty()) return;
+    world_.Inject(3, 1, RoleReply{Role::kExplore, {-5, -25, 6}, 0});
+    world_.Inject(4, 1, RoleReply{Role::kExplore, {-10, -25, 6}, 0});
+  };
   ASSERT_TRUE(RunUntil(
       world_,
       [&] {
         member2(all);
-        if (!Received<RoleRequest>(3).empty()) {
-          world_.Inject(3, 1, RoleReply{Role::kExplore, {-5, -25, 6}, 0});
-          world_.Inject(4, 1, RoleReply{Role::kExplore, {-10, -25, 6}, 0});
-        }
+        free34();
         for (const auto& h : SentBy1<Heartbeat>(world_, covering_from)) {
           for (const Lease& l : h.payload.leases) {
             if (l.team_id == team.team_id && l.keep_items > 0)
@@ -670,10 +680,7 @@ TEST_F(ShareTest, LongQueueIsSharedOnlyAfterTheMembersGaveItBack) {
       world_,
       [&] {
         member2(all);
-        if (!Received<RoleRequest>(3).empty()) {
-          world_.Inject(3, 1, RoleReply{Role::kExplore, {-5, -25, 6}, 0});
-          world_.Inject(4, 1, RoleReply{Role::kExplore, {-10, -25, 6}, 0});
-        }
+        free34();
         return false;
       },
       10);
@@ -684,10 +691,7 @@ TEST_F(ShareTest, LongQueueIsSharedOnlyAfterTheMembersGaveItBack) {
       world_,
       [&] {
         member2(keep);
-        if (!Received<RoleRequest>(3).empty()) {
-          world_.Inject(3, 1, RoleReply{Role::kExplore, {-5, -25, 6}, 0});
-          world_.Inject(4, 1, RoleReply{Role::kExplore, {-10, -25, 6}, 0});
-        }
+        free34();
         return !SentBy1<ConstellationOffer>(world_, gave).empty();
       },
       10));
@@ -710,13 +714,7 @@ TEST_F(BidderTest, MemberGivesBackTheTailItIsAskedFor) {
     offer.items.push_back(
         {i, 0, geo::Vec3(5, 0, 6) + geo::Vec3(4.0 * i, 0, 0)});
   }
-  world_.Inject(2, 0, offer);
-  RunTicks(world_, 3);
-  const Decision decision = DecisionFor(offer, {1, 3});
-  const TeamId team = decision.teams[0].team_id;
-  world_.Inject(2, 0, decision);
-  RunTicks(world_, 3);
-  world_.Inject(2, 1, Confirm{offer.auction_id, team, world_.tick() + 300});
+  const TeamId team = JoinConfirmed(offer, {1, 3});
   RunTicks(world_, 3);
   ASSERT_TRUE(world_.agent(1).holding().has_value());
   EXPECT_EQ(world_.agent(1).holding()->partition_ids.size(), 8u);
