@@ -130,6 +130,7 @@ class Runner {
   std::vector<Pending<AbstractResult>> abstracts_;
   std::vector<Pending<ComputeResult>> computes_;
   std::map<RequestId, ObjectId> compute_objects_;
+  std::set<RequestId> partial_computes_;  // plans of some walls only
   Timeline timeline_;
   int64_t envelopes_rejected_ = 0;
 };
@@ -443,6 +444,9 @@ void Runner::Dispatch(const TickOutput& out, int64_t tick) {
   }
   for (const ComputeRequest& request : out.compute_requests) {
     compute_objects_[request.request_id] = request.object_id;
+    if (!request.wall_indices.empty()) {
+      partial_computes_.insert(request.request_id);
+    }
     computes_.push_back({tick + ticks(options_.compute_delay_s),
                          std::async(std::launch::async, [this, request] {
                            return CallCompute(request);
@@ -490,11 +494,17 @@ void Runner::Record(const TickOutput& out, const TickInput& in) {
     }
   }
   for (const ComputeResult& result : in.compute_results) {
+    const bool partial = partial_computes_.erase(result.request_id) > 0;
     auto object = compute_objects_.find(result.request_id);
     if (!result.ok || object == compute_objects_.end()) continue;
     auto it = timeline_.objects.find(object->second);
     if (it == timeline_.objects.end()) continue;
     if (it->second.ready_at_s < 0) it->second.ready_at_s = in.time_s;
+    if (partial) {
+      // Walls planned again: their constellations come on top.
+      it->second.partitions += static_cast<int>(result.plan.partitions.size());
+      continue;
+    }
     it->second.delta_px_per_m = result.plan.delta_px_per_m;
     it->second.partitions = static_cast<int>(result.plan.partitions.size());
   }
