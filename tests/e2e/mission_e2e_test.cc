@@ -102,12 +102,13 @@ INSTANTIATE_TEST_SUITE_P(
 
 // Scenario B (six uneven blocks, one L-shaped, one near the area corner):
 // every variant at k = 2, and k = 1.
-INSTANTIATE_TEST_SUITE_P(
-    ScenarioB, Mission,
-    ::testing::Values(Case{"b", 4, 2, "AD"}, Case{"b", 4, 2, "OB"},
-                      Case{"b", 4, 2, "SB"}, Case{"b", 4, 2, "FP"},
-                      Case{"b", 4, 1, "AD"}),
-    CaseName);
+INSTANTIATE_TEST_SUITE_P(ScenarioB, Mission,
+                         ::testing::Values(Case{"b", 4, 2, "AD"},
+                                           Case{"b", 4, 2, "OB"},
+                                           Case{"b", 4, 2, "SB"},
+                                           Case{"b", 4, 2, "FP"},
+                                           Case{"b", 4, 1, "AD"}),
+                         CaseName);
 
 // 30 % of the envelopes lost: leases, repeats and T_c still finish it.
 INSTANTIATE_TEST_SUITE_P(Loss, Mission,
