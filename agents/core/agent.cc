@@ -8,6 +8,17 @@
 namespace simcov::agent {
 namespace {
 
+// The object a pending service request was for, taken out of `requests`;
+// nullopt when `request` is not in it.
+std::optional<ObjectId> TakeRequest(std::map<RequestId, ObjectId>& requests,
+                                    RequestId request) {
+  const auto it = requests.find(request);
+  if (it == requests.end()) return std::nullopt;
+  const ObjectId id = it->second;
+  requests.erase(it);
+  return id;
+}
+
 constexpr double kPi = std::numbers::pi;
 
 double Wrap(double a) { return std::remainder(a, 2 * kPi); }
@@ -608,11 +619,9 @@ void Agent::HandleServiceResults(const TickInput& in) {
       observation_->plan = r.plan;
       continue;
     }
-    if (auto again = skipped_replans_.find(r.request_id);
-        again != skipped_replans_.end()) {
-      const ObjectId id = again->second;
-      skipped_replans_.erase(again);
-      auto book = book_.find(id);
+    if (const std::optional<ObjectId> id =
+            TakeRequest(skipped_replans_, r.request_id)) {
+      auto book = book_.find(*id);
       if (!r.ok || book == book_.end()) continue;  // retried if replans allow
       ObjectBook& b = book->second;
       int next_id = 0;
@@ -630,10 +639,9 @@ void Agent::HandleServiceResults(const TickInput& in) {
       next_request_tick_ = std::min(next_request_tick_, tick_);
       continue;
     }
-    if (auto adopt = adopt_requests_.find(r.request_id);
-        adopt != adopt_requests_.end()) {
-      const ObjectId id = adopt->second;
-      adopt_requests_.erase(adopt);
+    if (const std::optional<ObjectId> adopted =
+            TakeRequest(adopt_requests_, r.request_id)) {
+      const ObjectId id = *adopted;
       auto k = known_.find(id);
       if (!r.ok || r.plan.partitions.empty() || k == known_.end() ||
           !k->second.model) {
@@ -1000,8 +1008,6 @@ void Agent::RunAuctioneer() {
   for (const auto& [id, ledger] : ledgers_) {
     if (ShareableItems(ledger, 1) > 0) shareable = ledger.object_id;
   }
-  // The auctioneer counts itself among the free drones unless it covers.
-  const int self_free = team_ ? 0 : 1;
   switch (phase_) {
     case AuctionPhase::kIdle:
       // Alg. 1 lines 7-10.
@@ -1024,12 +1030,14 @@ void Agent::RunAuctioneer() {
       phase_ = AuctionPhase::kIdle;
       next_request_tick_ = request_tick_ + config_.Ticks(config_.t_r_s);
       if (!AuctionProcessMayRun()) return;
-      const int free = static_cast<int>(free_drones_.size()) + self_free;
-      if (has_free && free >= config_.k) {
+      const int free = FreeDronesSeen();
+      if (free < config_.k) return;
+      if (has_free) {
         StartAuction();
-      } else if (!has_free && free >= config_.k && ShareLongestQueue(free)) {
+      } else {
         // The tail comes back when the members gave it up; it is auctioned
         // at the next round.
+        ShareLongestQueue(free);
       }
       return;
     }
@@ -1118,7 +1126,7 @@ void Agent::StartAuction() {
     surfaces.insert(book->plan.partitions[i].surface_index);
     book->state[i] = ItemState::kOffered;
   }
-  const int free = static_cast<int>(free_drones_.size()) + (team_ ? 0 : 1);
+  const int free = FreeDronesSeen();
   if (config_.variant == Variant::kAD) {
     // Wait for every free drone, up to one team per surface.
     const int useful =
@@ -1383,6 +1391,10 @@ void Agent::ReplanSkipped() {
   }
 }
 
+int Agent::FreeDronesSeen() const {
+  return static_cast<int>(free_drones_.size()) + (team_ ? 0 : 1);
+}
+
 int Agent::ShareableItems(const TeamLedger& ledger, int free_teams) const {
   if (config_.variant != Variant::kAD || config_.share_min_items == 0 ||
       !ledger.renewing || ledger.keep > 0 || free_teams < 1) {
@@ -1397,7 +1409,7 @@ int Agent::ShareableItems(const TeamLedger& ledger, int free_teams) const {
   return tail >= config_.share_min_items ? tail : 0;
 }
 
-bool Agent::ShareLongestQueue(int free_drones) {
+void Agent::ShareLongestQueue(int free_drones) {
   const int free_teams = free_drones / config_.k;
   TeamLedger* best = nullptr;
   int best_tail = 0;
@@ -1408,11 +1420,10 @@ bool Agent::ShareLongestQueue(int free_drones) {
       best_tail = tail;
     }
   }
-  if (!best) return false;
+  if (!best) return;
   best->keep = static_cast<int>(best->item_indices.size()) - best_tail;
   best->holds.clear();
   last_heartbeat_tick_ = -1000000;  // tell the team now
-  return true;
 }
 
 void Agent::ReleaseSharedTail(TeamLedger& ledger) {

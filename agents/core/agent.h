@@ -302,7 +302,10 @@ class Agent {
   void ReplanSkipped();
   // AD: free drones answered a role request and no constellation is free:
   // ask the team with the longest queue to give its tail back.
-  bool ShareLongestQueue(int free_drones);
+  void ShareLongestQueue(int free_drones);
+  // Free drones that answered the last role request, plus this drone
+  // unless it covers.
+  int FreeDronesSeen() const;
   // The ledger's team as one could share it: the items it would give back
   // (0 when sharing is off, pending, or not worth it).
   int ShareableItems(const TeamLedger& ledger, int free_teams) const;
