@@ -36,4 +36,12 @@ set_tests_properties(
              LABELS "postgres;browser"
              TIMEOUT 600)
 
+# `simcov constellation` against a local and a standalone service.
+add_executable(constellation_cli_test constellation_cli_test.cc)
+target_link_libraries(
+  constellation_cli_test PRIVATE simcov::rpc_client nlohmann_json::nlohmann_json
+                                 GTest::gtest GTest::gtest_main)
+add_dependencies(constellation_cli_test simcov simcov-constellation)
+add_test(NAME constellation_cli_test COMMAND constellation_cli_test)
+
 add_subdirectory(compose)
