@@ -39,6 +39,9 @@ constexpr double kDescendRadiusM = 4;
 // A viewpoint nearer a known building than this (horizontally, below its
 // roof) cannot be reached, m.
 constexpr double kViewpointClearanceM = 1;
+// A seen surface point nearer a viewpoint than the minimum distance less
+// this blocks it (points are samples, their error is a few centimetres).
+constexpr double kSeenSurfaceToleranceM = 0.25;
 // Given-up constellations of an object are planned again at most this often.
 constexpr int kMaxReplans = 2;
 
@@ -721,6 +724,15 @@ void Agent::HandlePerception(const PerceptionResult& p) {
       if (d.cls == DetectionClass::kObstacle || !assoc ||
           !known_.at(*assoc).has_model) {
         obstacles_.AddPoint(f, config_.point_obstacle_radius_m);
+        // And the surface it shows at this drone's flight level (sampled
+        // points, merged within the point radius): a viewpoint planned
+        // before this building was known may lie at its wall.
+        const double level_m = self_.position_m.z() - config_.min_separation_m;
+        for (const geo::Vec3& q : d.points_m) {
+          if (config_.keep_clear_of_seen_surfaces && q.z() >= level_m) {
+            obstacles_.AddPoint(Xy(q), config_.point_obstacle_radius_m);
+          }
+        }
       }
     }
     if (d.cls == DetectionClass::kObject) objects.push_back(&d);
@@ -1677,8 +1689,14 @@ void Agent::CoverStep() {
     m.nearest_tick = tick_;
   }
   const bool stuck = tick_ - m.nearest_tick > config_.Ticks(config_.stuck_s);
+  // Or one that a surface seen since (a point of something unknown at
+  // plan time) comes within the safe distance of.
+  const bool seen_near = config_.keep_clear_of_seen_surfaces &&
+                         obstacles_.NearestPointM(Xy(vp.position_m)) <
+                             config_.min_separation_m - kSeenSurfaceToleranceM;
   const bool blocked =
-      stuck || (under && *under > vp.position_m.z() - kViewpointClearanceM);
+      stuck || seen_near ||
+      (under && *under > vp.position_m.z() - kViewpointClearanceM);
   if (blocked) {
     Hover();
   } else {
@@ -1971,21 +1989,31 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
   }
   sp.mode = MotionSetpoint::Mode::kVelocity;
   sp.yaw_rad = dist_goal < 6 ? yaw_rad : heading;
-  // Something unknown ahead on the way, nearer than the waypoint: remember
-  // it and re-plan around it. (A wall to capture lies beyond its
-  // viewpoint, so it does not count.)
+  // Something unknown ahead on the way, nearer than the waypoint (or, for
+  // the goal, nearer than the safe distance beyond it): remember it and
+  // re-plan around it. (A wall to capture lies at least the safe distance
+  // beyond its viewpoint, so it does not count.)
+  const double beyond_m =
+      nav_path_.size() == 1 && config_.keep_clear_of_seen_surfaces
+          ? config_.min_separation_m - kSeenSurfaceToleranceM
+          : 0.0;
   if (last_perception_ &&
       tick_ - last_perception_->tick <= 2 * config_.perceive_period_ticks &&
       std::abs(Wrap(last_perception_->camera_yaw_rad - heading)) <
           config_.yaw_tolerance_rad &&
       last_perception_->free_distance_ahead_m < config_.obstacle_stop_m &&
-      last_perception_->free_distance_ahead_m < dn) {
-    const geo::Vec2 hit =
-        pos + geo::Vec2(std::cos(heading), std::sin(heading)) *
-                  (last_perception_->free_distance_ahead_m +
-                   config_.point_obstacle_radius_m);
-    obstacles_.AddPoint(hit, config_.point_obstacle_radius_m);
-    v.head<2>().setZero();
+      last_perception_->free_distance_ahead_m < dn + beyond_m) {
+    const geo::Vec2 ray(std::cos(heading), std::sin(heading));
+    const geo::Vec2 surface =
+        pos + ray * last_perception_->free_distance_ahead_m;
+    // A peer in the way is not an obstacle to remember: separation keeps
+    // the two apart, and it moves on.
+    if (!config_.keep_clear_of_seen_surfaces ||
+        !PeerNear(surface, config_.min_separation_m)) {
+      obstacles_.AddPoint(surface + ray * config_.point_obstacle_radius_m,
+                          config_.point_obstacle_radius_m);
+      v.head<2>().setZero();
+    }
   }
   if (std::abs(Wrap(self_.yaw_rad - sp.yaw_rad)) > kPi / 2) {
     v.head<2>() *= 0.3;  // turn before flying on into the unseen
@@ -2050,6 +2078,19 @@ void Agent::ExploreStep() {
   }
   AddSeparation(v);
   sp.velocity_mps = v;
+}
+
+bool Agent::PeerNear(const geo::Vec2& p, double radius_m) const {
+  for (const auto& [id, peer] : peers_) {
+    if (tick_ - peer.heard_tick > config_.Ticks(2 * config_.message_period_s)) {
+      continue;
+    }
+    const double age_s = Clamp(
+        static_cast<double>(tick_ - peer.state_tick) * config_.tick_s, 0, 2);
+    const geo::Vec3 at = peer.position_m + peer.velocity_mps * age_s;
+    if ((Xy(at) - p).norm() < radius_m) return true;
+  }
+  return false;
 }
 
 bool Agent::ClosesInOnKnown(const geo::Vec2& pos, double heading) const {

@@ -338,6 +338,8 @@ class Agent {
   // Flying on along `heading` brings the drone nearer than KeepDistanceM()
   // to a known building or obstacle (and nearer than it is now).
   bool ClosesInOnKnown(const geo::Vec2& pos, double heading) const;
+  // Whether a peer heard from lately is within `radius_m` of `p`.
+  bool PeerNear(const geo::Vec2& p, double radius_m) const;
   void FollowLeaderStep();
   void ObserveStep();
   void Hover();

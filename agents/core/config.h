@@ -44,6 +44,13 @@ struct Config {
   // by something it cannot see, e.g. an unknown roof below) reports it
   // unreachable, s.
   double stuck_s = 60;
+  // Drones in a team record the surfaces they see of buildings nobody has
+  // modelled as point obstacles, give up viewpoints within the safe
+  // distance of them, and stop for an obstacle within the safe distance
+  // beyond their goal; peers in the way are not recorded. Off by default:
+  // the constellations given up that way are planned again without the
+  // surfaces that blocked them (docs/agents.md, "Covering").
+  bool keep_clear_of_seen_surfaces = false;
   double load_per_item_s = 10;  // load of one pending own constellation, s
   // AD: a confirmed team gives the tail of its constellations back to be
   // auctioned to free drones when at least this many would go (0 = never).

@@ -166,6 +166,7 @@ PerceptionResult FakeWorld::Perceive(DroneId id) const {
     if (InsideBox(p, b, 0)) continue;
     double best_t = std::numeric_limits<double>::infinity();
     double best_bearing = 0;
+    std::vector<geo::Vec3> hits;  // one surface point per ray, at eye level
     for (int i = -15; i <= 15; ++i) {
       const double bearing = i * kHalfHfov / 15;
       const geo::Vec2 dir(std::cos(s.yaw_rad + bearing),
@@ -174,6 +175,10 @@ PerceptionResult FakeWorld::Perceive(DroneId id) const {
       if (t < best_t) {
         best_t = t;
         best_bearing = bearing;
+      }
+      if (t <= options_.camera_range_m) {
+        const geo::Vec2 q = p + t * dir;
+        hits.emplace_back(q.x(), q.y(), std::min(s.position_m.z(), b.height_m));
       }
       if (std::abs(i) <= 3 && b.height_m + 0.5 > s.position_m.z() &&
           t <= options_.camera_range_m) {
@@ -192,6 +197,7 @@ PerceptionResult FakeWorld::Perceive(DroneId id) const {
     det.face_position_m =
         geo::Vec3(face.x(), face.y(), std::min(s.position_m.z(), b.height_m));
     det.pixel_count = static_cast<int>(1e5 / (best_t * best_t + 1)) + 100;
+    if (!b.obstacle) det.points_m = std::move(hits);  // as perception does
     r.detections.push_back(det);
   }
   return r;

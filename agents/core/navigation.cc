@@ -240,6 +240,12 @@ void ObstacleMap::AddPoint(const geo::Vec2& p, double radius_m) {
   ++version_;
 }
 
+double ObstacleMap::NearestPointM(const geo::Vec2& p) const {
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const auto& q : points_) nearest = std::min(nearest, (q.p - p).norm());
+  return nearest;
+}
+
 std::vector<geo::Polygon> ObstacleMap::Convex() const {
   std::vector<geo::Polygon> out;
   out.reserve(footprints_.size() + points_.size());

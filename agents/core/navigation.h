@@ -60,6 +60,9 @@ class ObstacleMap {
   std::optional<double> HeightAlong(const geo::Vec2& a, const geo::Vec2& b,
                                     double margin_m) const;
 
+  // Horizontal distance from `p` to the nearest seen point (its centre,
+  // not its radius), metres; infinite when no point is known.
+  double NearestPointM(const geo::Vec2& p) const;
   // Forgets the footprint of object `id` (if any).
   void Remove(long long id);
   // Whether the footprint of object `id` is known.

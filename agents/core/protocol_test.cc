@@ -400,6 +400,55 @@ TEST_F(BidderTest, LeaderGivesUpAViewpointInsideABuildingItLearntOf) {
   EXPECT_EQ(world_.collisions(), 0);
 }
 
+// With keep_clear_of_seen_surfaces: a building nobody has reported stands
+// next to drone 1's first viewpoint (the plan was made without it, as for a
+// neighbour found later): drone 1 sees its wall on the way, gives that
+// constellation up before it comes within the safe distance, and goes on
+// with the next.
+TEST(SeenSurfaceTest, LeaderGivesUpAViewpointBesideAWallItSeesOnTheWay) {
+  Config config = BaseConfig(Variant::kOB, 2);
+  config.keep_clear_of_seen_surfaces = true;
+  FakeWorld world(WorldOptions{},
+                  {Box{geo::Vec2(-40, -10), geo::Vec2(-30, 10), 12}}, config, 1,
+                  3);
+  world.SetScriptedPosition(2, {10, 20, 6});
+  world.SetScriptedPosition(3, {0, -20, 6});
+  RunTicks(world, 20);
+  ASSERT_EQ(world.agent(1).role(), Role::kExplore);
+  const int64_t t0 = world.tick();
+  // Drone 1 heads east, away from the building: it has not seen it.
+  // Item 0 of drone 1 at 1.5 m from the wall x = -30; item 1 at (20, 0).
+  auto offer = OfferFrom(2, 1, {-28.5, 0, 6}, t0);
+  offer.items[1].first_viewpoint_m = {20, 0, 6};
+  world.Inject(2, 0, offer);
+  RunTicks(world, 3);
+  const Decision decision = DecisionFor(offer, {1, 3});
+  world.Inject(2, 0, decision);
+  RunTicks(world, 3);
+  world.Inject(
+      2, 1,
+      Confirm{offer.auction_id, decision.teams[0].team_id, world.tick() + 600});
+  const int64_t confirmed = world.tick();
+  double nearest_wall = 1e9;
+  ASSERT_TRUE(RunUntil(
+      world,
+      [&] {
+        nearest_wall =
+            std::min(nearest_wall, world.state(1).position_m.x() + 30);
+        return !SentBy1<CaptureAt>(world, confirmed).empty();
+      },
+      600));
+  const auto skips = SentBy1<CaptureAt>(world, confirmed);
+  EXPECT_TRUE(skips[0].payload.skip);
+  EXPECT_EQ(skips[0].payload.item_index, 0);
+  // Given up on sight, not after stuck_s (60 s) of hovering.
+  EXPECT_LT((world.tick() - confirmed) * config.tick_s, 30);
+  EXPECT_GT(nearest_wall, 2.0);
+  EXPECT_EQ(world.collisions(), 0);
+  ASSERT_TRUE(world.agent(1).holding().has_value());
+  EXPECT_EQ(world.agent(1).holding()->partition_ids, std::vector<int>{1});
+}
+
 // --- Auctioneer side
 // ----------------------------------------------------------
 
