@@ -42,6 +42,22 @@ constexpr double kViewpointClearanceM = 1;
 // A seen surface point nearer a viewpoint than the minimum distance less
 // this blocks it (points are samples, their error is a few centimetres).
 constexpr double kSeenSurfaceToleranceM = 0.25;
+// Seen points reported with a blocked viewpoint lie within this of it, m
+// (a constellation's viewpoints spread over some 20 m).
+constexpr double kSeenPointsRadiusM = 30;
+constexpr int kMaxSeenPointsPerObject = 256;
+
+// Appends the points of `add` not within 1 m of one in `to`, while `to`
+// has fewer than `max_count`.
+void AppendPoints(std::vector<geo::Vec2>& to, const std::vector<geo::Vec2>& add,
+                  int max_count) {
+  for (const geo::Vec2& q : add) {
+    if (static_cast<int>(to.size()) >= max_count) return;
+    bool known = false;
+    for (const geo::Vec2& p : to) known = known || (p - q).norm() < 1.0;
+    if (!known) to.push_back(q);
+  }
+}
 // Given-up constellations of an object are planned again at most this often.
 constexpr int kMaxReplans = 2;
 
@@ -557,6 +573,7 @@ void Agent::OnReady(DroneId from, const Ready& m) {
   } else if (m.item_index == team_->progress) {
     if (m.blocked) {
       team_->skip_requested = true;
+      AppendPoints(team_->seen_points_m, m.seen_points_m, kMaxSeenPoints);
     } else {
       team_->ready.insert(from);
     }
@@ -564,7 +581,7 @@ void Agent::OnReady(DroneId from, const Ready& m) {
 }
 
 void Agent::OnCaptureAt(DroneId from, const CaptureAt& m) {
-  if (m.skip) NoteSkipped(m.team_id, m.item_index);
+  if (m.skip) NoteSkipped(m.team_id, m.item_index, m.seen_points_m);
   if (!team_ || team_->team.team_id != m.team_id ||
       from != team_->team.members.front()) {
     return;
@@ -1355,7 +1372,13 @@ void Agent::MarkProgress(TeamLedger& ledger, int progress) {
   }
 }
 
-void Agent::NoteSkipped(TeamId team, int item_index) {
+std::vector<geo::Vec2> Agent::SeenPointsNear(const geo::Vec3& p) const {
+  if (!config_.keep_clear_of_seen_surfaces) return {};
+  return obstacles_.PointsNear(Xy(p), kSeenPointsRadiusM, kMaxSeenPoints);
+}
+
+void Agent::NoteSkipped(TeamId team, int item_index,
+                        const std::vector<geo::Vec2>& seen_points_m) {
   auto ledger = ledgers_.find(team);
   if (ledger == ledgers_.end() || item_index < 0 ||
       item_index >= static_cast<int>(ledger->second.item_indices.size())) {
@@ -1365,6 +1388,8 @@ void Agent::NoteSkipped(TeamId team, int item_index) {
   if (book == book_.end()) return;
   book->second.state[ledger->second.item_indices[item_index]] =
       ItemState::kSkipped;
+  AppendPoints(book->second.seen_points_m, seen_points_m,
+               kMaxSeenPointsPerObject);
 }
 
 void Agent::ReplanSkipped() {
@@ -1398,6 +1423,20 @@ void Agent::ReplanSkipped() {
     ComputeRequest r = MakeComputeRequest(request, book.id, book.model, 1);
     r.wall_indices.assign(walls.begin(), walls.end());
     r.fixed_delta_px_per_m = book.plan.delta_px_per_m;
+    // What blocked the given-up viewpoints: pillars the new ones keep the
+    // safe distance from (their height is not known).
+    for (const geo::Vec2& q : book.seen_points_m) {
+      geo::ObjectModel pillar;
+      const double radius = config_.point_obstacle_radius_m;
+      for (int i = 0; i < 8; ++i) {
+        const double a = kPi / 8 + i * kPi / 4;
+        pillar.footprint.push_back(q + radius / std::cos(kPi / 8) *
+                                           geo::Vec2(std::cos(a), std::sin(a)));
+      }
+      pillar.height_m = config_.max_altitude_m;
+      pillar.walls = geo::WallsFromFootprint(pillar.footprint, pillar.height_m);
+      r.others.push_back(std::move(pillar));
+    }
     out_->compute_requests.push_back(std::move(r));
     ++it;
   }
@@ -1656,6 +1695,7 @@ void Agent::CompleteItem(bool captured) {
   m.last_ready_tick = -1000000;
   m.item_started_tick = tick_;
   m.skip_requested = false;
+  m.seen_points_m.clear();
   m.nearest_m = std::numeric_limits<double>::infinity();
   m.nearest_tick = tick_;
   if (m.progress >= m.limit) {
@@ -1709,16 +1749,21 @@ void Agent::CoverStep() {
       (blocked || m.skip_requested ||
        (m.awaiting_group == 0 &&
         tick_ - m.item_started_tick > config_.Ticks(config_.item_timeout_s)))) {
+    std::vector<geo::Vec2> seen = m.seen_points_m;
+    if (seen_near)
+      AppendPoints(seen, SeenPointsNear(vp.position_m), kMaxSeenPoints);
     Broadcast(CaptureAt{m.team.team_id, m.progress, m.attempt, 0,
-                        /*skip=*/true},
+                        /*skip=*/true, seen},
               /*loopback=*/false);
-    NoteSkipped(m.team.team_id, m.progress);  // this drone's own auction
+    NoteSkipped(m.team.team_id, m.progress, seen);  // own auction
     CompleteItem(/*captured=*/false);
     return;
   }
   if (blocked) {
     if (tick_ - m.last_ready_tick >= config_.Ticks(config_.message_period_s)) {
-      Send(leader, Ready{m.team.team_id, m.progress, /*blocked=*/true});
+      Send(leader, Ready{m.team.team_id, m.progress, /*blocked=*/true,
+                         seen_near ? SeenPointsNear(vp.position_m)
+                                   : std::vector<geo::Vec2>{}});
       m.last_ready_tick = tick_;
     }
     return;

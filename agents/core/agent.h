@@ -152,6 +152,8 @@ class Agent {
     ConstellationPlan plan;
     std::vector<ItemState> state;
     int replans = 0;  // of given-up constellations
+    // Surface points teams saw near the viewpoints they gave up, m.
+    std::vector<geo::Vec2> seen_points_m;
   };
   enum class AuctionPhase {
     kIdle,
@@ -230,6 +232,8 @@ class Agent {
     int64_t nearest_tick = 0;
     // Leader only: a member reported its viewpoint unreachable.
     bool skip_requested = false;
+    // Surface points members reported with a blocked viewpoint, m.
+    std::vector<geo::Vec2> seen_points_m;
     // Leader only.
     std::set<DroneId> ready;
     int attempt = 0;
@@ -295,7 +299,11 @@ class Agent {
   void MarkProgress(TeamLedger& ledger, int progress);
   // Team `team` gave its constellation `item_index` up: if this drone
   // auctions it, it is planned again later.
-  void NoteSkipped(TeamId team, int item_index);
+  void NoteSkipped(TeamId team, int item_index,
+                   const std::vector<geo::Vec2>& seen_points_m);
+  // With keep_clear_of_seen_surfaces: the seen surface points near `p`
+  // (empty otherwise).
+  std::vector<geo::Vec2> SeenPointsNear(const geo::Vec3& p) const;
   // Objects whose only pending constellations were given up are planned
   // again for those walls, with what is known now (at most kMaxReplans
   // times; then they are given up for good).

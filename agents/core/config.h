@@ -46,10 +46,10 @@ struct Config {
   double stuck_s = 60;
   // Drones in a team record the surfaces they see of buildings nobody has
   // modelled as point obstacles, give up viewpoints within the safe
-  // distance of them, and stop for an obstacle within the safe distance
-  // beyond their goal; peers in the way are not recorded. Off by default:
-  // the constellations given up that way are planned again without the
-  // surfaces that blocked them (docs/agents.md, "Covering").
+  // distance of them (telling the auctioneer, whose re-plan avoids them),
+  // and stop for an obstacle within the safe distance beyond their goal;
+  // peers in the way are not recorded. Off by default until it has been
+  // run over the study's grid (docs/agents.md, "Covering").
   bool keep_clear_of_seen_surfaces = false;
   double load_per_item_s = 10;  // load of one pending own constellation, s
   // AD: a confirmed team gives the tail of its constellations back to be

@@ -305,6 +305,7 @@ void FakeWorld::Step() {
       abstracts_[id].push_back({tick_ + options_.service_delay_ticks, res});
     }
     for (const auto& r : out.compute_requests) {
+      compute_requests_.push_back(r);
       ComputeResult res;
       res.request_id = r.request_id;
       res.ok = true;

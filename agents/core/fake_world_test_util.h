@@ -70,6 +70,10 @@ class FakeWorld {
   int successful_captures() const { return successful_captures_; }
   bool AllCovered() const;
   int covered_boxes() const;
+  // Every Compute request real agents made, in order.
+  const std::vector<ComputeRequest>& compute_requests() const {
+    return compute_requests_;
+  }
   // Ticks in which some constellation was held (by any team).
   int64_t holding_ticks() const { return holding_ticks_; }
 
@@ -79,6 +83,7 @@ class FakeWorld {
     DroneId to;
     Envelope envelope;
   };
+  std::vector<ComputeRequest> compute_requests_;
   PerceptionResult Perceive(DroneId id) const;
   void Integrate(DroneId id, const MotionSetpoint& sp);
   void Route(const Envelope& e);

@@ -138,12 +138,18 @@ struct Heartbeat {
 };
 
 // A team member is at its viewpoint of constellation `item_index`.
+// Seen surface points one Ready or CaptureAt carries at most.
+inline constexpr int kMaxSeenPoints = 64;
+
 struct Ready {
   TeamId team_id = 0;
   int item_index = 0;
   // The member cannot reach its viewpoint (inside or too near a building
   // learnt of after the plan was made): the team gives the item up.
   bool blocked = false;
+  // With `blocked`: surface points seen near the viewpoint (of buildings
+  // nobody has modelled), m; the re-plan avoids them.
+  std::vector<geo::Vec2> seen_points_m = {};
 };
 
 // The team leader fixes the tick at which every member captures.
@@ -155,6 +161,9 @@ struct CaptureAt {
   // The leader gives constellation `item_index` up (unreachable, or not
   // captured within item_timeout_s); members move on to the next one.
   bool skip = false;
+  // With `skip`: surface points the team has seen near the given-up
+  // viewpoints, m; the auctioneer's re-plan avoids them.
+  std::vector<geo::Vec2> seen_points_m = {};
 };
 
 using Payload = std::variant<RoleRequest, RoleReply, ConstellationOffer, Bid,

@@ -246,6 +246,24 @@ double ObstacleMap::NearestPointM(const geo::Vec2& p) const {
   return nearest;
 }
 
+std::vector<geo::Vec2> ObstacleMap::PointsNear(const geo::Vec2& p,
+                                               double radius_m,
+                                               int max_count) const {
+  std::vector<std::pair<double, geo::Vec2>> near;
+  for (const auto& q : points_) {
+    const double d = (q.p - p).norm();
+    if (d <= radius_m) near.emplace_back(d, q.p);
+  }
+  std::stable_sort(near.begin(), near.end(), [](const auto& a, const auto& b) {
+    return a.first < b.first;
+  });
+  std::vector<geo::Vec2> out;
+  for (size_t i = 0; i < near.size() && static_cast<int>(i) < max_count; ++i) {
+    out.push_back(near[i].second);
+  }
+  return out;
+}
+
 std::vector<geo::Polygon> ObstacleMap::Convex() const {
   std::vector<geo::Polygon> out;
   out.reserve(footprints_.size() + points_.size());

@@ -63,6 +63,10 @@ class ObstacleMap {
   // Horizontal distance from `p` to the nearest seen point (its centre,
   // not its radius), metres; infinite when no point is known.
   double NearestPointM(const geo::Vec2& p) const;
+  // The centres of the seen points within `radius_m` of `p`, nearest
+  // first, at most `max_count`.
+  std::vector<geo::Vec2> PointsNear(const geo::Vec2& p, double radius_m,
+                                    int max_count) const;
   // Forgets the footprint of object `id` (if any).
   void Remove(long long id);
   // Whether the footprint of object `id` is known.

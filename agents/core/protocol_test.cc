@@ -441,6 +441,13 @@ TEST(SeenSurfaceTest, LeaderGivesUpAViewpointBesideAWallItSeesOnTheWay) {
   const auto skips = SentBy1<CaptureAt>(world, confirmed);
   EXPECT_TRUE(skips[0].payload.skip);
   EXPECT_EQ(skips[0].payload.item_index, 0);
+  // The skip tells the auctioneer what blocked it, for the re-plan.
+  double nearest_seen = 1e9;
+  for (const geo::Vec2& q : skips[0].payload.seen_points_m) {
+    nearest_seen = std::min(nearest_seen, (q - geo::Vec2(-28.5, 0)).norm());
+    EXPECT_NEAR(q.x(), -30, 0.1) << q.transpose();  // on the wall x = -30
+  }
+  EXPECT_LT(nearest_seen, 3);
   // Given up on sight, not after stuck_s (60 s) of hovering.
   EXPECT_LT((world.tick() - confirmed) * config.tick_s, 30);
   EXPECT_GT(nearest_wall, 2.0);
@@ -647,6 +654,37 @@ TEST_F(AuctioneerTest, FailedMemberLeaseLapsesBeforeTheReauction) {
   ASSERT_GT(last_expiry, 0);
   EXPECT_GE(reoffer, last_expiry);
   EXPECT_FALSE(SentBy1<Release>(world_, silent_from).empty());
+}
+
+// The team gives every constellation up, saying what blocked them: once
+// nothing of the object is pending, drone 1 plans those walls again with
+// the seen points as pillars among the surroundings.
+TEST_F(AuctioneerTest, ReplanOfGivenUpConstellationsAvoidsWhatBlockedThem) {
+  BecomeAuctioneer();
+  ConstellationOffer offer;
+  TeamAssignment team;
+  ASSERT_TRUE(BidAsDrone2(world_, {0, -20, 6}, 2, offer, team));
+  world_.Inject(2, 1, Ack{offer.auction_id, team.team_id});
+  ASSERT_TRUE(RunUntil(
+      world_, [&] { return world_.agent(1).holding().has_value(); }, 2));
+  const size_t computes = world_.compute_requests().size();
+  const std::vector<geo::Vec2> seen = {geo::Vec2(30, 0), geo::Vec2(30, 4)};
+  for (int i = 0; i < static_cast<int>(team.partitions.size()); ++i) {
+    world_.Inject(team.members.front() == 1 ? 2 : team.members.front(), 0,
+                  CaptureAt{team.team_id, i, 0, 0, /*skip=*/true, seen});
+  }
+  ASSERT_TRUE(RunUntil(
+      world_, [&] { return world_.compute_requests().size() > computes; }, 10));
+  const ComputeRequest& replan = world_.compute_requests().back();
+  EXPECT_FALSE(replan.wall_indices.empty());
+  int pillars = 0;
+  for (const geo::ObjectModel& other : replan.others) {
+    geo::Vec2 c = geo::Vec2::Zero();
+    for (const geo::Vec2& v : other.footprint) c += v;
+    c /= static_cast<double>(other.footprint.size());
+    for (const geo::Vec2& q : seen) pillars += (c - q).norm() < 1e-6;
+  }
+  EXPECT_EQ(pillars, 2);
 }
 
 // AD sharing: drone 1 covers a long building with drone 2 when two more

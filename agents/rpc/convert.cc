@@ -1,5 +1,7 @@
 #include "agents/rpc/convert.h"
 
+#include <cmath>
+
 #include "absl/strings/str_cat.h"
 
 namespace simcov::agent {
@@ -41,6 +43,31 @@ absl::StatusOr<Partition> PartitionFromProto(const v1::AssignedPartition& p) {
   for (const v1::Pose& pose : p.viewpoints()) {
     out.viewpoints.push_back(
         Viewpoint{FromProto(pose.position()), pose.yaw(), pose.pitch()});
+  }
+  return out;
+}
+
+// Seen surface points of a Ready or CaptureAt: finite, at most
+// kMaxSeenPoints of them.
+absl::StatusOr<std::vector<geo::Vec2>> SeenPoints(
+    const google::protobuf::RepeatedPtrField<v1::Vec2>& in, const char* message,
+    const v1::Envelope& e) {
+  if (in.size() > kMaxSeenPoints) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("envelope from drone ", e.from(), " seq ", e.seq(), ": ",
+                     message, ".seen_points must have at most ", kMaxSeenPoints,
+                     " points, got ", in.size()));
+  }
+  std::vector<geo::Vec2> out;
+  out.reserve(in.size());
+  for (int i = 0; i < in.size(); ++i) {
+    if (!std::isfinite(in[i].x()) || !std::isfinite(in[i].y())) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("envelope from drone ", e.from(), " seq ", e.seq(), ": ",
+                       message, ".seen_points[", i, "] must be finite, got (",
+                       in[i].x(), ", ", in[i].y(), ")"));
+    }
+    out.push_back(FromProto(in[i]));
   }
   return out;
 }
@@ -265,6 +292,9 @@ v1::Envelope ToProto(const Envelope& envelope, uint64_t seq) {
                    out.mutable_ready()->set_team_id(m.team_id);
                    out.mutable_ready()->set_item_index(m.item_index);
                    out.mutable_ready()->set_blocked(m.blocked);
+                   for (const geo::Vec2& q : m.seen_points_m) {
+                     *out.mutable_ready()->add_seen_points() = ToProto(q);
+                   }
                  },
                  [&](const CaptureAt& m) {
                    auto* p = out.mutable_capture_at();
@@ -273,6 +303,9 @@ v1::Envelope ToProto(const Envelope& envelope, uint64_t seq) {
                    p->set_attempt(m.attempt);
                    p->set_capture_tick(m.capture_tick);
                    p->set_skip(m.skip);
+                   for (const geo::Vec2& q : m.seen_points_m) {
+                     *p->add_seen_points() = ToProto(q);
+                   }
                  },
              },
              envelope.payload);
@@ -405,14 +438,25 @@ absl::StatusOr<Envelope> FromProto(const v1::Envelope& e) {
       out.payload = std::move(m);
       break;
     }
-    case v1::Envelope::kReady:
-      out.payload = Ready{e.ready().team_id(), e.ready().item_index(),
-                          e.ready().blocked()};
+    case v1::Envelope::kReady: {
+      Ready m{
+          e.ready().team_id(), e.ready().item_index(), e.ready().blocked(), {}};
+      absl::StatusOr<std::vector<geo::Vec2>> points =
+          SeenPoints(e.ready().seen_points(), "ready", e);
+      if (!points.ok()) return points.status();
+      m.seen_points_m = std::move(*points);
+      out.payload = std::move(m);
       break;
+    }
     case v1::Envelope::kCaptureAt: {
       const auto& p = e.capture_at();
-      out.payload = CaptureAt{p.team_id(), p.item_index(), p.attempt(),
-                              p.capture_tick(), p.skip()};
+      CaptureAt m{p.team_id(),      p.item_index(), p.attempt(),
+                  p.capture_tick(), p.skip(),       {}};
+      absl::StatusOr<std::vector<geo::Vec2>> points =
+          SeenPoints(p.seen_points(), "capture_at", e);
+      if (!points.ok()) return points.status();
+      m.seen_points_m = std::move(*points);
+      out.payload = std::move(m);
       break;
     }
     case v1::Envelope::PAYLOAD_NOT_SET:

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace simcov::agent {
 namespace {
 
@@ -117,6 +119,37 @@ TEST(Convert, MalformedEnvelopesAreRejectedWithTheField) {
   out = FromProto(bad);
   ASSERT_FALSE(out.ok());
   EXPECT_NE(out.status().message().find("corners"), std::string::npos);
+}
+
+TEST(Convert, SeenPointsRoundTripAndBadOnesAreRejected) {
+  const std::vector<geo::Vec2> seen = {geo::Vec2(1.5, -2), geo::Vec2(3, 4)};
+  const Envelope r = RoundTrip(Make(Ready{2, 3, /*blocked=*/true, seen}));
+  EXPECT_TRUE(std::get<Ready>(r.payload).blocked);
+  EXPECT_EQ(std::get<Ready>(r.payload).seen_points_m, seen);
+  const Envelope c =
+      RoundTrip(Make(CaptureAt{2, 3, 1, 0, /*skip=*/true, seen}));
+  EXPECT_EQ(std::get<CaptureAt>(c.payload).seen_points_m, seen);
+
+  v1::Envelope nan;
+  nan.set_from(4);
+  nan.mutable_capture_at()->set_skip(true);
+  nan.mutable_capture_at()->add_seen_points()->set_x(std::nan(""));
+  absl::StatusOr<Envelope> out = FromProto(nan);
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.status().message().find("capture_at.seen_points[0] must be "
+                                        "finite"),
+            std::string::npos)
+      << out.status();
+
+  v1::Envelope many;
+  for (int i = 0; i <= kMaxSeenPoints; ++i) {
+    many.mutable_ready()->add_seen_points();
+  }
+  out = FromProto(many);
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.status().message().find("ready.seen_points must have at most"),
+            std::string::npos)
+      << out.status();
 }
 
 }  // namespace

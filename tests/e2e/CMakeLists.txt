@@ -16,6 +16,7 @@ set(groups
     "a_k1_k3|ScenarioA/Mission.*k1*:ScenarioA/Mission.*k3*"
     "b_ad_ob|ScenarioB/Mission.*AD_k2*:ScenarioB/Mission.*OB*"
     "b_sb_fp_k1|ScenarioB/Mission.*SB*:ScenarioB/Mission.*FP*:ScenarioB/Mission.*k1*"
+    "b_k3_keep_clear|ScenarioBKeepClear/*"
     "loss_events|Loss/*:Events/*"
     "determinism_bad_input|MissionE2EDeterminism.*:MissionE2EBadInput.*")
 foreach(group IN LISTS groups)

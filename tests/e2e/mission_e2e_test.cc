@@ -110,6 +110,15 @@ INSTANTIATE_TEST_SUITE_P(ScenarioB, Mission,
                                            Case{"b", 4, 1, "AD"}),
                          CaseName);
 
+// Scenario B at k = 3 (m = 6, AD), with the agents keeping clear of surfaces
+// they see on the way: without it a block-1 viewpoint planned before
+// block-6 was known lies at block-6's wall and a member flies into it.
+INSTANTIATE_TEST_SUITE_P(ScenarioBKeepClear, Mission,
+                         ::testing::Values(Case{"b", 6, 3, "AD",
+                                                "--keep-clear-of-seen-surfaces",
+                                                "keep_clear"}),
+                         CaseName);
+
 // 30 % of the envelopes lost: leases, repeats and T_c still finish it.
 INSTANTIATE_TEST_SUITE_P(Loss, Mission,
                          ::testing::Values(Case{"a", 4, 2, "AD", "--loss 0.3",
