@@ -474,6 +474,15 @@ class AuctioneerTest : public ::testing::Test {
         << "drone 1 never finished observing";
     EXPECT_EQ(world_.agent(1).own_objects(), 1);
   }
+  // Drone 1 becomes auctioneer, drone 2 (at (0, -20, 6)) bids and
+  // acknowledges, and drone 1 holds its own team's constellations.
+  void FormTeamWithDrone2(ConstellationOffer& offer, TeamAssignment& team) {
+    BecomeAuctioneer();
+    ASSERT_TRUE(BidAsDrone2(world_, {0, -20, 6}, 2, offer, team));
+    world_.Inject(2, 1, Ack{offer.auction_id, team.team_id});
+    ASSERT_TRUE(RunUntil(
+        world_, [&] { return world_.agent(1).holding().has_value(); }, 2));
+  }
   template <class T>
   std::vector<T> Received(DroneId id) {
     return ReceivedBy<T>(world_, id);
@@ -620,13 +629,10 @@ TEST_F(AuctioneerTest, LostAckWithdrawsTheTeamAndReauctions) {
 }
 
 TEST_F(AuctioneerTest, FailedMemberLeaseLapsesBeforeTheReauction) {
-  BecomeAuctioneer();
   ConstellationOffer offer;
   TeamAssignment team;
-  ASSERT_TRUE(BidAsDrone2(world_, {0, -20, 6}, 2, offer, team));
-  world_.Inject(2, 1, Ack{offer.auction_id, team.team_id});
-  ASSERT_TRUE(RunUntil(
-      world_, [&] { return world_.agent(1).holding().has_value(); }, 2));
+  FormTeamWithDrone2(offer, team);
+  if (HasFatalFailure()) return;
   EXPECT_EQ(world_.agent(1).role(), Role::kCover);
   ASSERT_EQ(Received<Confirm>(2).size(), 1u);
   // Drone 2 then fails: silence. Drone 1 releases, stops renewing, and
@@ -660,13 +666,10 @@ TEST_F(AuctioneerTest, FailedMemberLeaseLapsesBeforeTheReauction) {
 // nothing of the object is pending, drone 1 plans those walls again with
 // the seen points as pillars among the surroundings.
 TEST_F(AuctioneerTest, ReplanOfGivenUpConstellationsAvoidsWhatBlockedThem) {
-  BecomeAuctioneer();
   ConstellationOffer offer;
   TeamAssignment team;
-  ASSERT_TRUE(BidAsDrone2(world_, {0, -20, 6}, 2, offer, team));
-  world_.Inject(2, 1, Ack{offer.auction_id, team.team_id});
-  ASSERT_TRUE(RunUntil(
-      world_, [&] { return world_.agent(1).holding().has_value(); }, 2));
+  FormTeamWithDrone2(offer, team);
+  if (HasFatalFailure()) return;
   const size_t computes = world_.compute_requests().size();
   const std::vector<geo::Vec2> seen = {geo::Vec2(30, 0), geo::Vec2(30, 4)};
   for (int i = 0; i < static_cast<int>(team.partitions.size()); ++i) {
