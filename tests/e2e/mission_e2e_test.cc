@@ -2,14 +2,13 @@
 // perception, constellation and broker services and m agent processes on
 // loopback, and the test checks the outcome against world truth.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 
 #include "services/common/supervisor.h"
+#include "tests/testing/run_command.h"
 
 namespace simcov {
 namespace {
@@ -23,15 +22,10 @@ struct Outcome {
 Outcome RunSimcov(const std::string& args) {
   const std::string command = rpc::FindBinary("simcov") +
                               " run --json --no-store " + args + " 2>/dev/null";
+  const testing::CommandResult run = testing::RunCommand(command);
   Outcome out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return out;
-  char buffer[65536];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0)
-    out.raw.append(buffer, n);
-  const int status = pclose(pipe);
-  out.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  out.exit_code = run.exit_code;
+  out.raw = run.out;
   try {
     out.json = nlohmann::json::parse(out.raw);
   } catch (const nlohmann::json::exception&) {

@@ -2,16 +2,15 @@
 // the frame its angles are given in, determinism through a standalone
 // server, and the exit codes on bad input.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "services/common/supervisor.h"
+#include "tests/testing/run_command.h"
 
 namespace simcov {
 namespace {
@@ -31,15 +30,10 @@ Outcome RunConstellation(const std::string& args) {
       ("constellation_cli_" + std::to_string(::getpid()) + ".err");
   const std::string command = rpc::FindBinary("simcov") + " constellation " +
                               args + " 2>" + err_file.string();
+  const testing::CommandResult run = testing::RunCommand(command);
   Outcome o;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return o;
-  char buffer[65536];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0)
-    o.out.append(buffer, n);
-  const int status = pclose(pipe);
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.exit_code = run.exit_code;
+  o.out = run.out;
   std::ifstream err(err_file);
   o.err.assign(std::istreambuf_iterator<char>(err), {});
   fs::remove(err_file);
