@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -163,7 +164,7 @@ absl::StatusOr<std::string> Supervisor::Start(const ChildSpec& spec) {
       if (running_[i].pid != pid) continue;
       kill(pid, SIGKILL);
       int status = 0;
-      waitpid(pid, &status, 0);
+      Reap(running_[i], 0, &status);
       running_.erase(running_.begin() + i);
       break;
     }
@@ -178,7 +179,7 @@ absl::StatusOr<std::string> Supervisor::Start(const ChildSpec& spec) {
   std::string address;
   while (address.empty()) {
     int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) {
+    if (Reap(child, WNOHANG, &status)) {
       for (size_t i = 0; i < running_.size(); ++i) {
         if (running_[i].pid == pid) running_.erase(running_.begin() + i);
       }
@@ -204,6 +205,15 @@ absl::StatusOr<std::string> Supervisor::Start(const ChildSpec& spec) {
   return address;
 }
 
+bool Supervisor::Reap(const Child& child, int options, int* status) {
+  struct rusage usage {};
+  if (wait4(child.pid, status, options, &usage) != child.pid) return false;
+  auto seconds = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
+  usage_.push_back(
+      {child.name, seconds(usage.ru_utime), seconds(usage.ru_stime)});
+  return true;
+}
+
 ChildExit Supervisor::Reaped(const Child& child, int wait_status) const {
   ChildExit exit;
   exit.name = child.name;
@@ -217,7 +227,7 @@ ChildExit Supervisor::Reaped(const Child& child, int wait_status) const {
 std::vector<ChildExit> Supervisor::PollExited() {
   for (size_t i = 0; i < running_.size();) {
     int status = 0;
-    if (waitpid(running_[i].pid, &status, WNOHANG) == running_[i].pid) {
+    if (Reap(running_[i], WNOHANG, &status)) {
       exited_.push_back(Reaped(running_[i], status));
       running_.erase(running_.begin() + i);
     } else {
@@ -242,7 +252,7 @@ void Supervisor::StopAll(std::chrono::milliseconds grace) {
   while (!running_.empty()) {
     for (size_t i = 0; i < running_.size();) {
       int status = 0;
-      if (waitpid(running_[i].pid, &status, WNOHANG) == running_[i].pid) {
+      if (Reap(running_[i], WNOHANG, &status)) {
         running_.erase(running_.begin() + i);
       } else {
         ++i;
@@ -253,7 +263,7 @@ void Supervisor::StopAll(std::chrono::milliseconds grace) {
       for (const Child& child : running_) {
         kill(child.pid, SIGKILL);
         int status = 0;
-        waitpid(child.pid, &status, 0);
+        Reap(child, 0, &status);
       }
       running_.clear();
       break;

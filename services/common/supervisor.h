@@ -42,6 +42,13 @@ struct ChildExit {
   std::string Describe() const;
 };
 
+// CPU time a reaped child used over its whole life (getrusage of wait4).
+struct ChildUsage {
+  std::string name;
+  double user_s = 0;    // seconds in user mode
+  double system_s = 0;  // seconds in the kernel
+};
+
 class Supervisor {
  public:
   // Child stdout/stderr go to files in `log_dir` (created if missing);
@@ -71,6 +78,8 @@ class Supervisor {
   std::vector<pid_t> RunningPids() const;
   std::vector<std::string> RunningNames() const;
   const std::string& log_dir() const { return log_dir_; }
+  // CPU time of every child reaped so far, in the order they were reaped.
+  const std::vector<ChildUsage>& usage() const { return usage_; }
 
  private:
   struct Child {
@@ -79,11 +88,15 @@ class Supervisor {
     std::string out_path, err_path;
   };
   ChildExit Reaped(const Child& child, int wait_status) const;
+  // wait4 on one child; records its CPU time when it was reaped. Returns
+  // true then, with its wait status in `status`.
+  bool Reap(const Child& child, int options, int* status);
 
   std::string log_dir_;
   int starts_ = 0;  // numbers the log files of each start
   std::vector<Child> running_;
   std::vector<ChildExit> exited_;  // reaped but not yet reported
+  std::vector<ChildUsage> usage_;
 };
 
 // Resolves a simcov binary by name: $SIMCOV_BIN_DIR, then the directory of

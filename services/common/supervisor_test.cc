@@ -207,5 +207,25 @@ TEST(Supervisor, ClientProcessesAreStartedWithoutWaiting) {
   EXPECT_TRUE(supervisor.RunningNames().empty());
 }
 
+TEST(Supervisor, RecordsTheCpuTimeOfEveryReapedChild) {
+  Supervisor supervisor;
+  // It spins before it listens, so Start returns after the 300 ms.
+  ASSERT_TRUE(supervisor.Start(Testd("spinner", {"--spin-ms", "300"})).ok());
+  ASSERT_TRUE(supervisor.Start(Testd("idle")).ok());
+  EXPECT_TRUE(supervisor.usage().empty());  // nothing reaped yet
+  supervisor.StopAll();
+  ASSERT_EQ(supervisor.usage().size(), 2u);
+  double spinner_cpu = -1, idle_cpu = -1;
+  for (const ChildUsage& u : supervisor.usage()) {
+    EXPECT_GE(u.user_s, 0);
+    EXPECT_GE(u.system_s, 0);
+    (u.name == "spinner" ? spinner_cpu : idle_cpu) = u.user_s + u.system_s;
+  }
+  // 300 ms of wall time in a busy loop; on a loaded machine it gets less of
+  // the CPU, but far more than a server that only listened.
+  EXPECT_GT(spinner_cpu, 0.05);
+  EXPECT_GT(spinner_cpu, idle_cpu);
+}
+
 }  // namespace
 }  // namespace simcov::rpc
