@@ -484,6 +484,7 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
   }
   record.trajectories = trajectories.Take();
   supervisor.StopAll();
+  if (o.cpu_usage) *o.cpu_usage = supervisor.usage();
   record.ended_at = Now();
 
   // Results from world truth.
@@ -610,6 +611,59 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
         static_cast<int64_t>(t.dropped())};
   }
   return record;
+}
+
+namespace {
+
+// User and system CPU seconds by group, groups in a fixed order.
+std::vector<std::pair<std::string, rpc::ChildUsage>> CpuGroups(
+    const std::vector<rpc::ChildUsage>& usage) {
+  std::vector<std::pair<std::string, rpc::ChildUsage>> groups;
+  for (const char* name :
+       {"world", "perception", "constellation", "broker", "agents"}) {
+    groups.push_back({name, rpc::ChildUsage{name}});
+  }
+  for (const rpc::ChildUsage& u : usage) {
+    const std::string group =
+        u.name.rfind("agent-", 0) == 0 ? "agents" : u.name;
+    for (auto& [name, sum] : groups) {
+      if (name != group) continue;
+      sum.user_s += u.user_s;
+      sum.system_s += u.system_s;
+    }
+  }
+  return groups;
+}
+
+}  // namespace
+
+nlohmann::json CpuJson(const std::vector<rpc::ChildUsage>& usage,
+                       double mission_time_s) {
+  nlohmann::json out = nlohmann::json::object();
+  double total = 0;
+  for (const auto& [name, sum] : CpuGroups(usage)) {
+    out[name] = {{"user_s", sum.user_s}, {"system_s", sum.system_s}};
+    total += sum.user_s + sum.system_s;
+  }
+  out["total"] = total;
+  out["ms_per_sim_s"] = mission_time_s > 0 ? 1000 * total / mission_time_s : 0;
+  return out;
+}
+
+std::string FormatCpu(const std::vector<rpc::ChildUsage>& usage,
+                      double mission_time_s) {
+  std::string out = "CPU";
+  double total = 0, system = 0;
+  for (const auto& [name, sum] : CpuGroups(usage)) {
+    absl::StrAppendFormat(&out, "  %s %.1f s", name, sum.user_s + sum.system_s);
+    total += sum.user_s + sum.system_s;
+    system += sum.system_s;
+  }
+  absl::StrAppendFormat(
+      &out, "  (%.0f ms per simulated second, %.0f %% in the kernel)\n",
+      mission_time_s > 0 ? 1000 * total / mission_time_s : 0,
+      total > 0 ? 100 * system / total : 0);
+  return out;
 }
 
 std::string FormatSummary(const storage::MissionRecord& r) {

@@ -7,11 +7,14 @@
 #define SIMCOV_CLI_MISSION_H_
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "services/common/supervisor.h"
 #include "storage/mission.h"
 
 namespace simcov::cli {
@@ -44,6 +47,9 @@ struct MissionOptions {
   std::optional<int> run_index;      // run within its study cell
   // Called about once a wall second with (simulated s, coverage 0..1).
   std::function<void(double, double)> progress;
+  // When set, filled with the CPU time of every process the mission started
+  // (the services it started and the agents), once they have exited.
+  std::vector<rpc::ChildUsage>* cpu_usage = nullptr;
 
   absl::Status Validate() const;
 };
@@ -56,6 +62,18 @@ absl::StatusOr<storage::MissionRecord> RunMission(
 
 // A short, fixed-width summary table of a mission for the terminal.
 std::string FormatSummary(const storage::MissionRecord& record);
+
+// CPU time by process group ("world", "perception", "constellation",
+// "broker", "agents" summed over every agent): {"<group>": {"user_s": u,
+// "system_s": s}, ...} plus "total" and "ms_per_sim_s" (CPU milliseconds
+// per simulated second of a mission of `mission_time_s`).
+nlohmann::json CpuJson(const std::vector<rpc::ChildUsage>& usage,
+                       double mission_time_s);
+
+// One line for the terminal: CPU seconds of each group, the CPU per
+// simulated second and the kernel's share.
+std::string FormatCpu(const std::vector<rpc::ChildUsage>& usage,
+                      double mission_time_s);
 
 // FNV-1a 64-bit hash of `text`, as 16 hex digits (the scenario content hash).
 std::string ContentHash(const std::string& text);

@@ -34,6 +34,8 @@ int Run(const RunFlags& flags) {
       std::fflush(stderr);
     };
   }
+  std::vector<rpc::ChildUsage> cpu;
+  options.cpu_usage = &cpu;
   absl::StatusOr<storage::MissionRecord> record = RunMission(options);
   if (tty && !flags.json) std::fprintf(stderr, "\r%60s\r", "");
   if (!record.ok()) {
@@ -60,11 +62,13 @@ int Run(const RunFlags& flags) {
     }
   }
   if (flags.json) {
-    std::printf(
-        "%s\n",
-        storage::ToJson(*record, storage::JsonDetail::kSummary).dump().c_str());
+    nlohmann::json json =
+        storage::ToJson(*record, storage::JsonDetail::kSummary);
+    json["cpu"] = CpuJson(cpu, record->mission_time_s);
+    std::printf("%s\n", json.dump().c_str());
   } else {
     std::printf("%s", FormatSummary(*record).c_str());
+    std::printf("\n%s", FormatCpu(cpu, record->mission_time_s).c_str());
   }
   if (!stored.empty()) std::fprintf(stderr, "%s\n", stored.c_str());
   return record->completed ? 0 : 1;

@@ -132,8 +132,16 @@ TEST(MissionE2EDeterminism, SameSeedGivesTheSameMission) {
   Outcome second = RunSimcov(args);
   ASSERT_TRUE(first.json.is_object()) << first.raw;
   ASSERT_TRUE(second.json.is_object()) << second.raw;
+  // CPU time of every started process (not part of the comparison).
+  for (const char* group : {"world", "perception", "broker", "agents"}) {
+    const auto& cpu = first.json.at("cpu").at(group);
+    EXPECT_GT(cpu.at("user_s").get<double>() + cpu.at("system_s").get<double>(),
+              0)
+        << group;
+  }
+  EXPECT_GT(first.json.at("cpu").at("ms_per_sim_s").get<double>(), 0);
   for (auto* j : {&first.json, &second.json}) {
-    for (const char* key : {"wall_time_s", "sim_speed_factor", "uid",
+    for (const char* key : {"wall_time_s", "sim_speed_factor", "cpu", "uid",
                             "started_at", "ended_at", "id"}) {
       j->erase(key);
     }
