@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
+  simcov::rpc::SetUpProcess();
   spdlog::set_default_logger(spdlog::stderr_color_mt("agent"));
   if (absl::Status s = simcov::rpc::SetLogLevel(log_level); !s.ok()) {
     std::fprintf(stderr, "simcov-agent: %s\n",

@@ -5,11 +5,17 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <thread>
+#include <type_traits>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -61,6 +67,57 @@ template <class T>
 struct Pending {
   int64_t due_tick = 0;
   std::future<T> result;
+};
+
+// One long-lived thread that runs calls in the order they were submitted.
+// Perceive goes through it: a new thread per call (std::async) cost more
+// CPU than the call itself.
+class CallWorker {
+ public:
+  CallWorker() : thread_([this] { Loop(); }) {}
+  ~CallWorker() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stopping_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+  CallWorker(const CallWorker&) = delete;
+  CallWorker& operator=(const CallWorker&) = delete;
+
+  template <class F>
+  std::future<std::invoke_result_t<F>> Submit(F call) {
+    auto task = std::make_shared<std::packaged_task<std::invoke_result_t<F>()>>(
+        std::move(call));
+    std::future<std::invoke_result_t<F>> result = task->get_future();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      queue_.push_back([task] { (*task)(); });
+    }
+    wake_.notify_one();
+    return result;
+  }
+
+ private:
+  void Loop() {
+    std::unique_lock<std::mutex> lock(mu_);
+    while (true) {
+      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping, and everything ran
+      std::function<void()> next = std::move(queue_.front());
+      queue_.pop_front();
+      lock.unlock();
+      next();
+      lock.lock();
+    }
+  }
+
+  std::mutex mu_;
+  std::condition_variable wake_;
+  std::deque<std::function<void()>> queue_;
+  bool stopping_ = false;
+  std::thread thread_;  // last: starts once the rest is initialised
 };
 
 // What the run records for the report.
@@ -133,6 +190,7 @@ class Runner {
   std::set<RequestId> partial_computes_;  // plans of some walls only
   Timeline timeline_;
   int64_t envelopes_rejected_ = 0;
+  CallWorker perceive_worker_;  // last: joined before the stubs go
 };
 
 absl::Status Runner::OpenStreams() {
@@ -432,9 +490,9 @@ void Runner::Dispatch(const TickOutput& out, int64_t tick) {
         1, static_cast<int64_t>(std::ceil(s / tick_s_ - 1e-9)));
   };
   if (out.perceive) {
-    perceptions_.push_back(
-        {tick + 1, std::async(std::launch::async,
-                              [this, tick] { return CallPerceive(tick); })});
+    perceptions_.push_back({tick + 1, perceive_worker_.Submit([this, tick] {
+                              return CallPerceive(tick);
+                            })});
   }
   for (const AbstractRequest& request : out.abstract_requests) {
     abstracts_.push_back({tick + ticks(options_.abstract_delay_s),

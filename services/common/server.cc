@@ -14,6 +14,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 
 namespace simcov::rpc {
 namespace {
@@ -45,6 +46,10 @@ void AddServerFlags(CLI::App& app, ServerOptions& options) {
   app.add_option("--log-level", options.log_level,
                  "trace, debug, info, warn, error or off")
       ->capture_default_str();
+}
+
+void SetUpProcess() {
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
 }
 
 absl::Status SetLogLevel(const std::string& level) {
@@ -80,6 +85,7 @@ absl::Status ParseHostPort(const std::string& address, std::string* host,
 int RunServer(const ServerOptions& options,
               const std::vector<grpc::Service*>& services,
               std::function<void()> on_shutdown) {
+  SetUpProcess();
   if (absl::Status s = SetLogLevel(options.log_level); !s.ok()) {
     spdlog::error("{}", std::string(s.message()));
     return 1;

@@ -32,6 +32,11 @@ void AddServerFlags(CLI::App& app, ServerOptions& options);
 // Sets spdlog's level (logs go to stderr). Error names the bad value.
 absl::Status SetLogLevel(const std::string& level);
 
+// Process-wide settings every simcov binary starts with, before it starts
+// threads: abseil's mutex deadlock detection off (Debian's abseil has it on;
+// it keeps a global lock graph that every gRPC mutex acquisition updates).
+void SetUpProcess();
+
 // Splits "HOST:PORT" ("[::1]:5" for IPv6). Error names the bad value.
 absl::Status ParseHostPort(const std::string& address, std::string* host,
                            int* port);

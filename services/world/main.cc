@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   app.add_option("--drones", drones, "drone count for --scenario");
   app.add_option("--seed", seed, "seed for --scenario")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  simcov::rpc::SetUpProcess();
   if (absl::Status s = simcov::rpc::SetLogLevel(options.log_level); !s.ok()) {
     std::cerr << "simcov-world: " << s.message() << "\n";
     return 2;
