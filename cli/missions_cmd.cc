@@ -88,29 +88,6 @@ std::string StudyCell(const std::optional<std::string>& study,
   return run.has_value() ? absl::StrCat(*study, " #", *run) : *study;
 }
 
-nlohmann::json SummaryJson(const MissionSummary& m) {
-  return {
-      {"id", m.id},
-      {"uid", m.uid},
-      {"scenario", m.scenario},
-      {"variant", std::string(storage::VariantName(m.variant))},
-      {"k", m.k},
-      {"drones", m.drones},
-      {"seed", m.seed},
-      {"status", std::string(storage::MissionStatusName(m.status))},
-      {"completed", m.completed},
-      {"mission_time_s", m.mission_time_s},
-      {"coverage_fraction", m.coverage_fraction},
-      {"mean_delta_px_per_m", m.mean_delta_px_per_m
-                                  ? nlohmann::json(*m.mean_delta_px_per_m)
-                                  : nlohmann::json(nullptr)},
-      {"study", m.study ? nlohmann::json(*m.study) : nlohmann::json(nullptr)},
-      {"run_index",
-       m.run_index ? nlohmann::json(*m.run_index) : nlohmann::json(nullptr)},
-      {"started_at", storage::FormatTimestamp(m.started_at)},
-      {"wall_time_s", m.wall_time_s}};
-}
-
 struct ListFlags {
   std::string db, scenario, variant, study, since;
   int k = 0, drones = 0, limit = 50, offset = 0;
@@ -159,7 +136,7 @@ int List(const ListFlags& f) {
   if (f.json) {
     nlohmann::json missions = nlohmann::json::array();
     for (const MissionSummary& m : page->missions)
-      missions.push_back(SummaryJson(m));
+      missions.push_back(storage::ToJson(m));
     std::printf("%s\n", nlohmann::json{{"total", page->total},
                                        {"offset", filter.offset},
                                        {"missions", std::move(missions)}}
@@ -173,18 +150,19 @@ int List(const ListFlags& f) {
                 static_cast<long long>(page->total));
     return 0;
   }
-  Table table({"ID", "STARTED (UTC)", "SCENARIO", "VAR", "K", "M", "SEED",
-               "STATUS", "TIME s", "COVERAGE", "δ px/m", "WALL s", "STUDY"},
-              {true, false, false, false, true, true, true, false, true, true,
-               true, true, false});
+  Table table(
+      {"ID", "STARTED (UTC)", "SCENARIO", "VAR", "K", "M", "SEED", "STATUS",
+       "TIME s", "COVERAGE", "δ px/m", "COLL", "WALL s", "STUDY"},
+      {true, false, false, false, true, true, true, false, true, true, true,
+       true, true, false});
   for (const MissionSummary& m : page->missions) {
     table.Add({absl::StrCat(m.id), ShortTime(m.started_at), m.scenario,
                std::string(storage::VariantName(m.variant)), absl::StrCat(m.k),
                absl::StrCat(m.drones), absl::StrCat(m.seed),
                std::string(storage::MissionStatusName(m.status)),
                Fixed(m.mission_time_s), Percent(m.coverage_fraction),
-               Fixed(m.mean_delta_px_per_m), Fixed(m.wall_time_s),
-               StudyCell(m.study, m.run_index)});
+               Fixed(m.mean_delta_px_per_m), absl::StrCat(m.collisions),
+               Fixed(m.wall_time_s), StudyCell(m.study, m.run_index)});
   }
   std::printf("%s", table.Render().c_str());
   std::printf("%zu of %lld matching mission%s (from #%d, newest first)\n",

@@ -206,6 +206,27 @@ absl::StatusOr<Timestamp> ParseTimestamp(const std::string& text) {
   return Timestamp(std::chrono::microseconds(absl::ToUnixMicros(t)));
 }
 
+json ToJson(const MissionSummary& m) {
+  return {{"id", m.id},
+          {"uid", m.uid},
+          {"scenario", m.scenario},
+          {"variant", std::string(VariantName(m.variant))},
+          {"k", m.k},
+          {"drones", m.drones},
+          {"seed", m.seed},
+          {"status", std::string(MissionStatusName(m.status))},
+          {"completed", m.completed},
+          {"mission_time_s", m.mission_time_s},
+          {"coverage_fraction", m.coverage_fraction},
+          {"mean_delta_px_per_m", OptionalToJson(m.mean_delta_px_per_m)},
+          {"study", m.study ? json(*m.study) : json(nullptr)},
+          {"run_index", m.run_index ? json(*m.run_index) : json(nullptr)},
+          {"started_at", FormatTimestamp(m.started_at)},
+          {"wall_time_s", m.wall_time_s},
+          {"collisions", m.collisions},
+          {"separation_violations", m.separation_violations}};
+}
+
 json ToJson(const MissionRecord& r, JsonDetail detail) {
   json j;
   j["id"] = r.id == 0 ? json(nullptr) : json(r.id);

@@ -19,6 +19,7 @@
 #include "absl/status/statusor.h"
 #include "nlohmann/json.hpp"
 #include "storage/mission.h"
+#include "storage/store.h"
 
 namespace simcov::storage {
 
@@ -29,6 +30,12 @@ enum class JsonDetail {
 
 nlohmann::json ToJson(const MissionRecord& record,
                       JsonDetail detail = JsonDetail::kFull);
+
+// One row of a mission list (`simcov missions list --json`, the dashboard's
+// /api/missions): id, uid, scenario, variant, k, drones, seed, status,
+// completed, mission_time_s, coverage_fraction, mean_delta_px_per_m, study,
+// run_index, started_at, wall_time_s, collisions, separation_violations.
+nlohmann::json ToJson(const MissionSummary& summary);
 
 // Parses either form (timelines absent = empty). Errors name the key path and
 // the offending value, e.g. "objects[1].covered_at_s must be a number or

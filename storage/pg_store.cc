@@ -389,7 +389,8 @@ constexpr const char* kSummaryColumns =
     "m.id, m.uid, m.scenario, m.variant, m.k, m.drones, m.seed, m.status, "
     "m.completed, m.mission_time_s, m.coverage_fraction, "
     "m.mean_delta_px_per_m, s.name, m.run_index, "
-    "(extract(epoch FROM m.started_at) * 1000000)::bigint, m.wall_time_s";
+    "(extract(epoch FROM m.started_at) * 1000000)::bigint, m.wall_time_s, "
+    "m.collisions, m.separation_violations";
 
 // Reads the kSummaryColumns starting at column `first`.
 MissionSummary ReadSummary(RowReader& r, int first = 0) {
@@ -411,6 +412,8 @@ MissionSummary ReadSummary(RowReader& r, int first = 0) {
   s.run_index = r.OptionalInteger<int>(c + 13);
   s.started_at = FromMicros(r.Integer<int64_t>(c + 14));
   s.wall_time_s = r.Double(c + 15);
+  s.collisions = r.Integer<int64_t>(c + 16);
+  s.separation_violations = r.Integer<int64_t>(c + 17);
   return s;
 }
 

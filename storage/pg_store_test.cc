@@ -261,6 +261,8 @@ TEST_F(PgStoreTest, ListMissionsFiltersPagesAndCounts) {
     shape.drones = 2 + 2 * static_cast<int>(seed % 4);
     MissionRecord r = MakeSampleMission(seed, shape);
     if (seed < 8) r.study = "s1";
+    r.collisions = static_cast<int64_t>(seed % 5);
+    r.separation_violations = static_cast<int64_t>(seed + 1);
     ASSERT_TRUE(store_->SaveMission(r).ok());
   }
   auto list = [&](const MissionFilter& f) {
@@ -295,6 +297,8 @@ TEST_F(PgStoreTest, ListMissionsFiltersPagesAndCounts) {
   EXPECT_EQ(one.missions[0].variant, Variant::kSB);
   EXPECT_EQ(one.missions[0].k, 3);
   EXPECT_EQ(one.missions[0].drones, 6);
+  EXPECT_EQ(one.missions[0].collisions, 2);
+  EXPECT_EQ(one.missions[0].separation_violations, 3);
 
   // Sample missions start 977 s apart with the seed.
   MissionFilter since;

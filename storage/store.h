@@ -56,6 +56,8 @@ struct MissionSummary {
   std::optional<int> run_index;
   Timestamp started_at{};
   double wall_time_s = 0;
+  int64_t collisions = 0;
+  int64_t separation_violations = 0;  // pairs closer than the 3 m minimum
 };
 
 struct MissionPage {

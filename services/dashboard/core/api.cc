@@ -50,10 +50,6 @@ ApiResponse NotFound(const std::string& message) {
   return {404, json{{"error", message}, {"code", "NOT_FOUND"}}};
 }
 
-json Optional(const std::optional<double>& v) {
-  return v ? json(*v) : json(nullptr);
-}
-
 // Whole-string integer in [lo, hi]; from_chars takes no sign '+', no spaces.
 template <class T>
 std::optional<T> ParseInteger(std::string_view text, T lo, T hi) {
@@ -209,25 +205,6 @@ absl::StatusOr<storage::MissionFilter> ParseMissionFilter(
   return filter;
 }
 
-json SummaryJson(const storage::MissionSummary& m) {
-  return {{"id", m.id},
-          {"uid", m.uid},
-          {"scenario", m.scenario},
-          {"variant", std::string(storage::VariantName(m.variant))},
-          {"k", m.k},
-          {"drones", m.drones},
-          {"seed", m.seed},
-          {"status", std::string(storage::MissionStatusName(m.status))},
-          {"completed", m.completed},
-          {"mission_time_s", m.mission_time_s},
-          {"coverage_fraction", m.coverage_fraction},
-          {"mean_delta_px_per_m", Optional(m.mean_delta_px_per_m)},
-          {"study", m.study ? json(*m.study) : json(nullptr)},
-          {"run_index", m.run_index ? json(*m.run_index) : json(nullptr)},
-          {"started_at", storage::FormatTimestamp(m.started_at)},
-          {"wall_time_s", m.wall_time_s}};
-}
-
 json StudyInfoJson(const storage::StudyInfo& s) {
   return {{"name", s.name},
           {"created_at", storage::FormatTimestamp(s.created_at)},
@@ -351,7 +328,7 @@ ApiResponse Api::ListMissions(const QueryParams& params) {
   if (!page.ok()) return Error(page.status());
   json missions = json::array();
   for (const storage::MissionSummary& m : page->missions) {
-    missions.push_back(SummaryJson(m));
+    missions.push_back(storage::ToJson(m));
   }
   const int64_t shown = static_cast<int64_t>(page->missions.size());
   // Cursors of the neighbouring pages: before=next_before is the older page,
