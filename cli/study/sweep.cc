@@ -153,13 +153,16 @@ std::string DefaultStudyName(const SweepGrid& grid) {
 }
 
 absl::StatusOr<SweepPlan> PlanSweep(const SweepGrid& grid,
-                                    const std::string& study) {
+                                    const std::string& study,
+                                    const std::string& seeds_of) {
   if (absl::Status s = grid.Validate(); !s.ok()) return s;
   if (study.empty()) {
     return absl::InvalidArgumentError("--study must not be empty");
   }
   std::vector<uint64_t> seeds;
-  for (int i = 0; i < grid.runs; ++i) seeds.push_back(DeriveSeed(study, i));
+  for (int i = 0; i < grid.runs; ++i) {
+    seeds.push_back(DeriveSeed(seeds_of.empty() ? study : seeds_of, i));
+  }
   SweepPlan plan;
   for (const ScenarioRef& scenario : grid.scenarios) {
     for (storage::Variant variant : grid.variants) {

@@ -78,10 +78,14 @@ uint64_t DeriveSeed(const std::string& study, int run_index);
 std::string DefaultStudyName(const SweepGrid& grid);
 
 // Expands the grid. Cells with k > m, and FP cells with m not a multiple of
-// k (FP forms fixed teams of k), are skipped and listed. REQUIRES nothing;
+// k (FP forms fixed teams of k), are skipped and listed. Seeds are
+// DeriveSeed(seeds_of, run) — `seeds_of` empty means the study itself; the
+// name of another study pairs this one with it run by run (the same
+// exploration choices under, e.g., another agent option). REQUIRES nothing;
 // returns INVALID_ARGUMENT for a grid Validate() rejects or an empty study.
 absl::StatusOr<SweepPlan> PlanSweep(const SweepGrid& grid,
-                                    const std::string& study);
+                                    const std::string& study,
+                                    const std::string& seeds_of = "");
 
 // Resolves a --scenarios entry: an existing file is used as given; a bare
 // name ("a", "B") means <scenario_dir>/<lowercase name>.yaml.

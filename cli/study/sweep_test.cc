@@ -96,6 +96,18 @@ TEST(PlanSweep, SeedsDependOnStudyAndRunIndexOnly) {
   EXPECT_EQ(DeriveSeed("paper", 9), 0x184a6f5d0f00a717ull);
 }
 
+TEST(PlanSweep, SeedsOfAnotherStudyPairTheRuns) {
+  absl::StatusOr<SweepPlan> paired =
+      PlanSweep(PaperGrid(3), "paper-option", "paper");
+  absl::StatusOr<SweepPlan> own = PlanSweep(PaperGrid(3), "paper-option");
+  ASSERT_TRUE(paired.ok() && own.ok());
+  ASSERT_EQ(paired->runs.size(), own->runs.size());
+  for (const SweepRun& r : paired->runs) {
+    EXPECT_EQ(r.seed, DeriveSeed("paper", r.run_index)) << r.Label();
+    EXPECT_NE(r.seed, DeriveSeed("paper-option", r.run_index)) << r.Label();
+  }
+}
+
 TEST(PlanSweep, DefaultStudyNameFollowsTheGrid) {
   const std::string name = DefaultStudyName(PaperGrid(10));
   EXPECT_EQ(name, DefaultStudyName(PaperGrid(10)));
