@@ -45,3 +45,11 @@ add_dependencies(constellation_cli_test simcov simcov-constellation)
 add_test(NAME constellation_cli_test COMMAND constellation_cli_test)
 
 add_subdirectory(compose)
+
+# `make demo` on a machine without a database: the mission lands in a fresh
+# embedded cluster and `simcov missions list` shows it.
+add_test(NAME demo_stores_its_mission
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.sh ${SIMCOV_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR})
+set_tests_properties(demo_stores_its_mission PROPERTIES LABELS postgres
+                                                        TIMEOUT 600)
