@@ -22,6 +22,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "tests/testing/run_command.h"
 
 namespace {
 
@@ -99,33 +100,15 @@ std::string SimcovBinary() {
 }
 
 nlohmann::json RunOnce(const Flags& f, uint64_t seed) {
-  std::vector<std::string> args = {SimcovBinary(),
-                                   "run",
-                                   "--scenario",
-                                   f.scenario,
-                                   "--drones",
-                                   std::to_string(f.drones),
-                                   "--k",
-                                   std::to_string(f.k),
-                                   "--variant",
-                                   f.variant,
-                                   "--seed",
-                                   std::to_string(seed),
-                                   "--max-sim-time",
-                                   absl::StrCat(f.max_sim_time_s),
-                                   "--json",
-                                   "--no-store"};
-  args.insert(args.end(), f.run_flags.begin(), f.run_flags.end());
-  std::vector<std::string> quoted;
-  for (const std::string& a : args) quoted.push_back(Quote(a));
-  const std::string command = absl::StrJoin(quoted, " ");
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) Usage("cannot start " + command);
-  std::string out;
-  char buffer[65536];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
-  pclose(pipe);
+  std::string command =
+      absl::StrCat(Quote(SimcovBinary()), " run --scenario ", Quote(f.scenario),
+                   " --drones ", f.drones, " --k ", f.k, " --variant ",
+                   Quote(f.variant), " --seed ", seed, " --max-sim-time ",
+                   f.max_sim_time_s, " --json --no-store");
+  for (const std::string& flag : f.run_flags) {
+    absl::StrAppend(&command, " ", Quote(flag));
+  }
+  const std::string out = simcov::testing::RunCommand(command).out;
   nlohmann::json json = nlohmann::json::parse(out, nullptr, false);
   if (!json.is_object() || !json.contains("cpu")) {
     std::fprintf(stderr, "bench_mission: no JSON result from: %s\n%s\n",
