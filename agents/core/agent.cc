@@ -1841,14 +1841,18 @@ void Agent::Hover() {
   out_->setpoint.yaw_rad = self_.yaw_rad;
 }
 
+geo::Vec3 Agent::PeerPositionNow(const Peer& p) const {
+  const double age_s =
+      Clamp(static_cast<double>(tick_ - p.state_tick) * config_.tick_s, 0, 2);
+  return p.position_m + p.velocity_mps * age_s;
+}
+
 std::vector<geo::Vec2> Agent::PeerPositions() const {
   std::vector<geo::Vec2> out;
   for (const auto& [id, p] : peers_) {
-    const double age_s =
-        Clamp(static_cast<double>(tick_ - p.state_tick) * config_.tick_s, 0, 2);
     if (tick_ - p.heard_tick > config_.Ticks(config_.member_timeout_s))
       continue;
-    out.push_back(Xy(p.position_m + p.velocity_mps * age_s));
+    out.push_back(Xy(PeerPositionNow(p)));
   }
   return out;
 }
@@ -1897,10 +1901,7 @@ void Agent::AddSeparation(geo::Vec3& v, double keep_m) const {
     if (tick_ - peer.heard_tick > config_.Ticks(config_.member_timeout_s)) {
       continue;
     }
-    const double age_s = Clamp(
-        static_cast<double>(tick_ - peer.state_tick) * config_.tick_s, 0, 2);
-    const geo::Vec2 rel_p =
-        Xy(peer.position_m + peer.velocity_mps * age_s) - Xy(self_.position_m);
+    const geo::Vec2 rel_p = Xy(PeerPositionNow(peer)) - Xy(self_.position_m);
     const double d = rel_p.norm();
     if (d < keep_m || d > kAvoidRangeM || d < 1e-6) continue;
     const geo::Vec2 rel_v = Xy(peer.velocity_mps) - v.head<2>();
@@ -2130,10 +2131,7 @@ bool Agent::PeerNear(const geo::Vec2& p, double radius_m) const {
     if (tick_ - peer.heard_tick > config_.Ticks(2 * config_.message_period_s)) {
       continue;
     }
-    const double age_s = Clamp(
-        static_cast<double>(tick_ - peer.state_tick) * config_.tick_s, 0, 2);
-    const geo::Vec3 at = peer.position_m + peer.velocity_mps * age_s;
-    if ((Xy(at) - p).norm() < radius_m) return true;
+    if ((Xy(PeerPositionNow(peer)) - p).norm() < radius_m) return true;
   }
   return false;
 }
@@ -2167,9 +2165,7 @@ void Agent::FollowLeaderStep() {
     return;
   }
   const Peer& p = it->second;
-  const double age_s =
-      Clamp(static_cast<double>(tick_ - p.state_tick) * config_.tick_s, 0, 2);
-  const geo::Vec3 at = p.position_m + p.velocity_mps * age_s;
+  const geo::Vec3 at = PeerPositionNow(p);
   geo::Vec2 fwd = Xy(p.velocity_mps);
   fwd = fwd.norm() > 0.5 ? geo::Vec2(fwd.normalized()) : geo::Vec2(1, 0);
   const geo::Vec2 left(-fwd.y(), fwd.x());

@@ -351,6 +351,8 @@ class Agent {
   void FollowLeaderStep();
   void ObserveStep();
   void Hover();
+  // Where peer `p` is now, extrapolated from its last heartbeat (at most 2 s).
+  geo::Vec3 PeerPositionNow(const Peer& p) const;
   std::vector<geo::Vec2> PeerPositions() const;
   // Distance kept from peers when there is room: min_separation_m plus
   // half the separation margin, metres.

@@ -190,7 +190,8 @@ class Runner {
   std::set<RequestId> partial_computes_;  // plans of some walls only
   Timeline timeline_;
   int64_t envelopes_rejected_ = 0;
-  CallWorker perceive_worker_;  // last: joined before the stubs go
+  // Declared after the stubs, so it is destroyed (its thread joined) first.
+  CallWorker perceive_worker_;
 };
 
 absl::Status Runner::OpenStreams() {
