@@ -34,7 +34,7 @@ target_link_libraries(
   simcov_world
   PUBLIC simcov::scenario simcov::geometry absl::status absl::statusor
          absl::strings absl::str_format
-  PRIVATE ${BULLET_LIBRARIES})
+  PRIVATE ${BULLET_LIBRARIES} spdlog::spdlog)
 target_include_directories(simcov_world PRIVATE ${BULLET_INCLUDE_DIRS})
 
 simcov_add_test(scenario_test SOURCES scenario_test.cc LIBS simcov::scenario)

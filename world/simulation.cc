@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "spdlog/spdlog.h"
 
 namespace simcov::world {
 namespace {
@@ -222,6 +223,9 @@ void Simulation::StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
       if (!d.in_contact) {
         ++counters_.collisions;
         ++d.collisions;
+        spdlog::info("drone {} hit {} at ({:.1f}, {:.1f}, {:.1f}), {:.1f} s",
+                     d.state.id, p.z() < r ? "the ground" : "a surface", p.x(),
+                     p.y(), p.z(), sim_time_s());
       }
       d.motion.position_m = before[d.state.id - 1];
       d.motion.velocity_mps.setZero();
@@ -246,6 +250,10 @@ void Simulation::StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
         ++counters_.drone_collisions;
         ++drones_[i].collisions;
         ++drones_[j].collisions;
+        const geo::Vec3& p = drones_[i].motion.position_m;
+        spdlog::info(
+            "drones {} and {} touched at ({:.1f}, {:.1f}, {:.1f}), {:.1f} s",
+            i + 1, j + 1, p.x(), p.y(), p.z(), sim_time_s());
       }
       if (now_close && !close) ++counters_.separation_violations;
       if (now_close) ++counters_.separation_violation_ticks;
