@@ -46,6 +46,19 @@ constexpr double kSeenSurfaceToleranceM = 0.25;
 // (a constellation's viewpoints spread over some 20 m).
 constexpr double kSeenPointsRadiusM = 30;
 constexpr int kMaxSeenPointsPerObject = 256;
+// Flying to a goal farther than this, the camera looks along the heading;
+// nearer, at the viewpoint's yaw, m.
+constexpr double kCameraOnHeadingM = 6;
+// An observer this far above the cruise altitude comes down before it
+// closes in on the object, m.
+constexpr double kObserveDescendFirstM = 1.0;
+// Camera pitch while coming down to a lower goal, radians (down; the
+// field of view then reaches nearly straight down).
+constexpr double kDescentCameraPitchRad = -1.25;
+// Frames pitched less than this show the corridor ahead, radians.
+constexpr double kLevelCameraRad = 0.2;
+// Horizontal speed on a heading no frame has shown yet, m/s.
+constexpr double kUnseenCreepMps = 1.0;
 
 // Appends the points of `add` not within 1 m of one in `to`, while `to`
 // has fewer than `max_count`.
@@ -744,11 +757,15 @@ void Agent::HandlePerception(const PerceptionResult& p) {
         // And the surface it shows at this drone's flight level (sampled
         // points, merged within the point radius): a viewpoint planned
         // before this building was known may lie at its wall.
+        // All of it, with heights, for what lies under and beside
+        // viewpoints (a low roof seen from above).
         const double level_m = self_.position_m.z() - config_.min_separation_m;
         for (const geo::Vec3& q : d.points_m) {
-          if (config_.keep_clear_of_seen_surfaces && q.z() >= level_m) {
+          if (!config_.keep_clear_of_seen_surfaces) break;
+          if (q.z() >= level_m) {
             obstacles_.AddPoint(Xy(q), config_.point_obstacle_radius_m);
           }
+          surfaces_.Add(q);
         }
       }
     }
@@ -903,6 +920,14 @@ void Agent::ObserveStep() {
       v.head<2>() = u * Clamp(0.8 * gap, -config_.follow_speed_mps,
                               config_.cruise_speed_mps);
       v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
+      // With keep_clear_of_seen_surfaces: found while coming down from
+      // above (after a roof constellation), the object may be lower than
+      // the drone; closing in while descending meets its roof edge. Come
+      // down first (where the drone is, as it was doing), then close in.
+      if (config_.keep_clear_of_seen_surfaces && gap > 0 &&
+          z_err < -kObserveDescendFirstM) {
+        v.head<2>().setZero();
+      }
       break;
     }
     case ObservePhase::kCircle: {
@@ -1374,7 +1399,25 @@ void Agent::MarkProgress(TeamLedger& ledger, int progress) {
 
 std::vector<geo::Vec2> Agent::SeenPointsNear(const geo::Vec3& p) const {
   if (!config_.keep_clear_of_seen_surfaces) return {};
-  return obstacles_.PointsNear(Xy(p), kSeenPointsRadiusM, kMaxSeenPoints);
+  std::vector<geo::Vec2> points =
+      obstacles_.PointsNear(Xy(p), kSeenPointsRadiusM, kMaxSeenPoints);
+  AppendPoints(points,
+               surfaces_.PointsNearAbove(Xy(p), p.z() - SeenClearanceM(),
+                                         kSeenPointsRadiusM, kMaxSeenPoints),
+               kMaxSeenPoints);
+  return points;
+}
+
+double Agent::SeenClearanceM() const {
+  return config_.min_separation_m - kSeenSurfaceToleranceM;
+}
+
+bool Agent::SeenSurfaceNear(const geo::Vec3& p) const {
+  if (!config_.keep_clear_of_seen_surfaces) return false;
+  const double clearance = SeenClearanceM();
+  return obstacles_.NearestPointM(Xy(p)) < clearance ||
+         surfaces_.NearestAbove(Xy(p), p.z() - clearance, clearance) <
+             clearance;
 }
 
 void Agent::NoteSkipped(TeamId team, int item_index,
@@ -1731,9 +1774,7 @@ void Agent::CoverStep() {
   const bool stuck = tick_ - m.nearest_tick > config_.Ticks(config_.stuck_s);
   // Or one that a surface seen since (a point of something unknown at
   // plan time) comes within the safe distance of.
-  const bool seen_near = config_.keep_clear_of_seen_surfaces &&
-                         obstacles_.NearestPointM(Xy(vp.position_m)) <
-                             config_.min_separation_m - kSeenSurfaceToleranceM;
+  const bool seen_near = SeenSurfaceNear(vp.position_m);
   const bool blocked =
       stuck || seen_near ||
       (under && *under > vp.position_m.z() - kViewpointClearanceM);
@@ -1931,6 +1972,16 @@ void Agent::AddSeparation(geo::Vec3& v, double keep_m) const {
     v.z() = std::max(v.z(), Clamp(floor - z, -config_.climb_speed_mps,
                                   config_.climb_speed_mps));
   }
+  // Nor onto a seen one (a building nobody has modelled yet).
+  if (config_.keep_clear_of_seen_surfaces) {
+    const std::optional<double> seen =
+        surfaces_.HighestWithin(Xy(self_.position_m), kRoofMarginM);
+    if (seen && z > *seen - kRoofMarginM) {
+      const double floor = *seen + config_.min_separation_m;
+      v.z() = std::max(v.z(), Clamp(floor - z, -config_.climb_speed_mps,
+                                    config_.climb_speed_mps));
+    }
+  }
 }
 
 void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
@@ -2024,6 +2075,13 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
   // is not flown down onto. Come down near the goal, in the column that
   // the plan keeps clear.
   if (v.z() < 0 && (goal - pos).norm() > kDescendRadiusM) v.z() = 0;
+  // With keep_clear_of_seen_surfaces, look down while coming down in that
+  // column: from high up a roof below was never in view ahead (a
+  // viewpoint planned inside a building not known then lies under it).
+  if (config_.keep_clear_of_seen_surfaces && v.z() < 0 &&
+      z - target.z() > config_.min_separation_m) {
+    sp.camera_pitch_rad = kDescentCameraPitchRad;
+  }
   // Climb early: a known roof on the way to a goal above it is crossed
   // min_separation_m over it; wait beside its footprint until there.
   const std::optional<double> roof =
@@ -2034,7 +2092,7 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
     if (obstacles_.HeightUnder(pos, KeepDistanceM())) v.head<2>().setZero();
   }
   sp.mode = MotionSetpoint::Mode::kVelocity;
-  sp.yaw_rad = dist_goal < 6 ? yaw_rad : heading;
+  sp.yaw_rad = dist_goal < kCameraOnHeadingM ? yaw_rad : heading;
   // Something unknown ahead on the way, nearer than the waypoint (or, for
   // the goal, nearer than the safe distance beyond it): remember it and
   // re-plan around it. (A wall to capture lies at least the safe distance
@@ -2063,6 +2121,22 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
   }
   if (std::abs(Wrap(self_.yaw_rad - sp.yaw_rad)) > kPi / 2) {
     v.head<2>() *= 0.3;  // turn before flying on into the unseen
+  }
+  // With keep_clear_of_seen_surfaces: after a turn, creep until a frame
+  // along the new heading shows the way (as an explorer waits): a wall
+  // beside a viewpoint just given up is otherwise flown into before the
+  // next frame.
+  if (config_.keep_clear_of_seen_surfaces && dist_goal >= kCameraOnHeadingM) {
+    const bool seen_ahead =
+        last_perception_ &&
+        tick_ - last_perception_->tick <= 2 * config_.perceive_period_ticks &&
+        std::abs(last_perception_->camera_pitch_rad) < kLevelCameraRad &&
+        std::abs(Wrap(last_perception_->camera_yaw_rad - heading)) <
+            config_.yaw_tolerance_rad;
+    const double speed = v.head<2>().norm();
+    if (!seen_ahead && speed > kUnseenCreepMps) {
+      v.head<2>() *= kUnseenCreepMps / speed;
+    }
   }
   AddSeparation(v);
   sp.velocity_mps = v;

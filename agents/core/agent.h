@@ -304,6 +304,11 @@ class Agent {
   // With keep_clear_of_seen_surfaces: the seen surface points near `p`
   // (empty otherwise).
   std::vector<geo::Vec2> SeenPointsNear(const geo::Vec3& p) const;
+  // With keep_clear_of_seen_surfaces: whether a seen surface lies within
+  // SeenClearanceM() of `p` (beside it, or under it less than that far
+  // down). False without the option.
+  bool SeenSurfaceNear(const geo::Vec3& p) const;
+  double SeenClearanceM() const;  // min_separation_m less the tolerance
   // Objects whose only pending constellations were given up are planned
   // again for those walls, with what is known now (at most kMaxReplans
   // times; then they are given up for good).
@@ -370,6 +375,9 @@ class Agent {
   Config config_;
   Explorer explorer_;
   ObstacleMap obstacles_;
+  // With keep_clear_of_seen_surfaces: what the camera saw of buildings
+  // nobody had modelled, at every height (roofs below the flight level).
+  SurfaceMap surfaces_;
 
   int64_t tick_ = -1;
   DroneState self_;

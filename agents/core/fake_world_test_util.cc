@@ -158,16 +158,26 @@ PerceptionResult FakeWorld::Perceive(DroneId id) const {
   r.camera_position_m = s.position_m;
   r.camera_yaw_rad = s.yaw_rad;
   r.free_distance_ahead_m = std::numeric_limits<double>::infinity();
+  // With roof_points the camera takes the pitch the drone commanded;
+  // without, it stays level.
+  double pitch = 0;
+  if (auto it = setpoints_.find(id);
+      options_.roof_points && it != setpoints_.end()) {
+    pitch = it->second.camera_pitch_rad;
+  }
+  r.camera_pitch_rad = pitch;
+  const bool level = std::abs(pitch) < 0.2;
   const geo::Vec2 p = s.position_m.head<2>();
-  const geo::Vec2 axis(std::cos(s.yaw_rad), std::sin(s.yaw_rad));
   // Rays every 2 degrees across the horizontal field of view; the nearest
   // hit of each box is its detection (nearest pixel of the cluster).
   for (const Box& b : boxes_) {
-    if (InsideBox(p, b, 0)) continue;
+    const double above = s.position_m.z() - b.height_m;
+    const bool over = InsideBox(p, b, 0);
+    if (over && !(options_.roof_points && above > 0)) continue;
     double best_t = std::numeric_limits<double>::infinity();
     double best_bearing = 0;
     std::vector<geo::Vec3> hits;  // one surface point per ray, at eye level
-    for (int i = -15; i <= 15; ++i) {
+    for (int i = -15; level && !over && i <= 15; ++i) {
       const double bearing = i * kHalfHfov / 15;
       const geo::Vec2 dir(std::cos(s.yaw_rad + bearing),
                           std::sin(s.yaw_rad + bearing));
@@ -185,17 +195,58 @@ PerceptionResult FakeWorld::Perceive(DroneId id) const {
         r.free_distance_ahead_m = std::min(r.free_distance_ahead_m, t);
       }
     }
-    if (!std::isfinite(best_t) || best_t > options_.camera_range_m) continue;
-    if (s.position_m.z() > b.height_m + best_t * kTanHalfVfov) continue;
-    const geo::Vec2 face =
-        p + best_t * geo::Vec2(std::cos(s.yaw_rad + best_bearing),
-                               std::sin(s.yaw_rad + best_bearing));
+    // The roof, from above: rays at five elevations across the vertical
+    // field of view, those below the horizon.
+    std::vector<geo::Vec3> roof;
+    double roof_t = std::numeric_limits<double>::infinity();
+    double roof_bearing = 0;
+    const double half_vfov = std::atan(kTanHalfVfov);
+    for (int i = -15; options_.roof_points && above > 0 && i <= 15; ++i) {
+      const double bearing = i * kHalfHfov / 15;
+      const geo::Vec2 dir(std::cos(s.yaw_rad + bearing),
+                          std::sin(s.yaw_rad + bearing));
+      for (int j = -2; j <= 2; ++j) {
+        const double elevation = pitch + half_vfov * j / 2;
+        if (elevation > -0.01) continue;
+        const double t = above / std::tan(-elevation);
+        const geo::Vec2 q = p + t * dir;
+        if (std::hypot(t, above) > options_.camera_range_m ||
+            !InsideBox(q, b, 0)) {
+          continue;
+        }
+        roof.emplace_back(q.x(), q.y(), b.height_m);
+        if (std::hypot(t, above) < roof_t) {
+          roof_t = std::hypot(t, above);
+          roof_bearing = bearing;
+        }
+      }
+    }
+    const bool wall_seen =
+        std::isfinite(best_t) && best_t <= options_.camera_range_m &&
+        s.position_m.z() <= b.height_m + best_t * kTanHalfVfov;
+    if (!wall_seen && roof.empty()) continue;
+    geo::Vec3 face;
+    if (wall_seen) {
+      const geo::Vec2 f =
+          p + best_t * geo::Vec2(std::cos(s.yaw_rad + best_bearing),
+                                 std::sin(s.yaw_rad + best_bearing));
+      face = geo::Vec3(f.x(), f.y(), std::min(s.position_m.z(), b.height_m));
+      hits.insert(hits.end(), roof.begin(), roof.end());
+    } else {
+      hits = roof;
+      best_t = roof_t;
+      best_bearing = roof_bearing;
+      face = *std::min_element(roof.begin(), roof.end(),
+                               [&](const geo::Vec3& a, const geo::Vec3& c) {
+                                 return (a - s.position_m).norm() <
+                                        (c - s.position_m).norm();
+                               });
+    }
     Detection det;
     det.cls = b.obstacle ? DetectionClass::kObstacle : DetectionClass::kObject;
     det.distance_m = best_t;
     det.bearing_rad = best_bearing;
-    det.face_position_m =
-        geo::Vec3(face.x(), face.y(), std::min(s.position_m.z(), b.height_m));
+    det.face_position_m = face;
     det.pixel_count = static_cast<int>(1e5 / (best_t * best_t + 1)) + 100;
     if (!b.obstacle) det.points_m = std::move(hits);  // as perception does
     r.detections.push_back(det);

@@ -33,6 +33,10 @@ struct WorldOptions {
   double max_accel_mps2 = 4;
   double camera_range_m = 40;
   double capture_tolerance_m = 1.0;  // max distance to the viewpoint, m
+  // Also see the roof of a box below the camera (points where rays in the
+  // lower half of the field of view meet it), as the real camera does;
+  // off, a box lower than the drone shows its walls only.
+  bool roof_points = false;
 };
 
 class FakeWorld {

@@ -264,6 +264,75 @@ std::vector<geo::Vec2> ObstacleMap::PointsNear(const geo::Vec2& p,
   return out;
 }
 
+void SurfaceMap::Add(const geo::Vec3& q) {
+  if (!q.allFinite()) return;
+  geo::Vec3& cell =
+      cells_.try_emplace(Key(Cell(q.x()), Cell(q.y())), q).first->second;
+  if (q.z() > cell.z()) cell = q;
+}
+
+template <class F>
+void SurfaceMap::ForEachNear(const geo::Vec2& p, double radius_m, F fn) const {
+  if (cells_.empty() || !p.allFinite() || !(radius_m >= 0)) return;
+  const int64_t x0 = Cell(p.x() - radius_m), x1 = Cell(p.x() + radius_m);
+  const int64_t y0 = Cell(p.y() - radius_m), y1 = Cell(p.y() + radius_m);
+  if ((x1 - x0 + 1) * (y1 - y0 + 1) > static_cast<int64_t>(cells_.size())) {
+    for (const auto& [key, q] : cells_) fn(q);
+    return;
+  }
+  for (int64_t cx = x0; cx <= x1; ++cx) {
+    for (int64_t cy = y0; cy <= y1; ++cy) {
+      auto it = cells_.find(Key(cx, cy));
+      if (it != cells_.end()) fn(it->second);
+    }
+  }
+}
+
+double SurfaceMap::NearestAbove(const geo::Vec2& p, double min_z_m,
+                                double radius_m) const {
+  double nearest = std::numeric_limits<double>::infinity();
+  ForEachNear(p, radius_m, [&](const geo::Vec3& q) {
+    const double d = (q.head<2>() - p).norm();
+    if (q.z() >= min_z_m && d <= radius_m) nearest = std::min(nearest, d);
+  });
+  return nearest;
+}
+
+std::optional<double> SurfaceMap::HighestWithin(const geo::Vec2& p,
+                                                double radius_m) const {
+  std::optional<double> highest;
+  ForEachNear(p, radius_m, [&](const geo::Vec3& q) {
+    if ((q.head<2>() - p).norm() <= radius_m &&
+        (!highest || q.z() > *highest)) {
+      highest = q.z();
+    }
+  });
+  return highest;
+}
+
+std::vector<geo::Vec2> SurfaceMap::PointsNearAbove(const geo::Vec2& p,
+                                                   double min_z_m,
+                                                   double radius_m,
+                                                   int max_count) const {
+  std::vector<std::pair<double, geo::Vec2>> near;
+  ForEachNear(p, radius_m, [&](const geo::Vec3& q) {
+    const double d = (q.head<2>() - p).norm();
+    if (q.z() >= min_z_m && d <= radius_m) near.emplace_back(d, q.head<2>());
+  });
+  // Sorted by distance, then position: the order of the hash map must not
+  // show in what a drone sends.
+  std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    if (a.second.x() != b.second.x()) return a.second.x() < b.second.x();
+    return a.second.y() < b.second.y();
+  });
+  std::vector<geo::Vec2> out;
+  for (size_t i = 0; i < near.size() && static_cast<int>(i) < max_count; ++i) {
+    out.push_back(near[i].second);
+  }
+  return out;
+}
+
 std::vector<geo::Polygon> ObstacleMap::Convex() const {
   std::vector<geo::Polygon> out;
   out.reserve(footprints_.size() + points_.size());

@@ -5,8 +5,11 @@
 #ifndef SIMCOV_AGENTS_CORE_NAVIGATION_H_
 #define SIMCOV_AGENTS_CORE_NAVIGATION_H_
 
+#include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
+#include <unordered_map>
 #include <vector>
 
 #include "world/geometry.h"
@@ -91,6 +94,46 @@ class ObstacleMap {
   std::vector<Footprint> footprints_;
   std::vector<Point> points_;
   int version_ = 0;
+};
+
+// Surface points a drone's camera saw, with their heights: the highest
+// point seen in each `cell_m` square. ObstacleMap's points are for flight
+// in the plane (they block paths at every height); these answer whether
+// something lies near a point in 3-D, such as a roof under a viewpoint.
+class SurfaceMap {
+ public:
+  explicit SurfaceMap(double cell_m = 1.0) : cell_m_(cell_m) {}
+
+  void Add(const geo::Vec3& q);
+
+  // Horizontal distance from `p` to the nearest point at least `min_z_m`
+  // high, considering points within `radius_m` only; infinite when none.
+  double NearestAbove(const geo::Vec2& p, double min_z_m,
+                      double radius_m) const;
+  // The height of the highest point within `radius_m` of `p`
+  // (horizontally); nullopt when none.
+  std::optional<double> HighestWithin(const geo::Vec2& p,
+                                      double radius_m) const;
+  // Points at least `min_z_m` high within `radius_m` of `p`, nearest
+  // first, at most `max_count` (horizontal positions).
+  std::vector<geo::Vec2> PointsNearAbove(const geo::Vec2& p, double min_z_m,
+                                         double radius_m, int max_count) const;
+  size_t size() const { return cells_.size(); }
+
+ private:
+  static uint64_t Key(int64_t cx, int64_t cy) {
+    return (static_cast<uint64_t>(cx) << 32) ^
+           static_cast<uint32_t>(static_cast<uint64_t>(cy));
+  }
+  int64_t Cell(double v) const {
+    return static_cast<int64_t>(std::floor(v / cell_m_));
+  }
+  // Calls `fn` with every point in the cells within `radius_m` of `p`.
+  template <class F>
+  void ForEachNear(const geo::Vec2& p, double radius_m, F fn) const;
+
+  double cell_m_;
+  std::unordered_map<uint64_t, geo::Vec3> cells_;
 };
 
 // Adjusts a desired horizontal velocity (m/s) near peers: for every peer

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 namespace simcov::agent {
 namespace {
@@ -114,6 +115,45 @@ TEST(ObstacleMapTest, MergesNearPointsAndVersionsChanges) {
   // The octagon circumscribes the point's radius.
   const geo::Polygon oct = map.Convex()[1];
   EXPECT_GE(geo::DistanceToBoundary(oct, {10, 0}), 2 - 1e-9);
+}
+
+TEST(SurfaceMapTest, KeepsTheHighestPointPerCellAndAnswersIn3D) {
+  SurfaceMap map(1.0);
+  EXPECT_EQ(map.NearestAbove({0, 0}, 0, 5),
+            std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(map.HighestWithin({0, 0}, 5).has_value());
+  map.Add({0.2, 0.3, 4});
+  map.Add({0.7, 0.6, 10});  // same cell, higher: replaces
+  map.Add({0.9, 0.1, 6});   // same cell, lower: dropped
+  map.Add({-3.5, 0, 2});    // a low roof to the west
+  map.Add({0, 0, std::numeric_limits<double>::quiet_NaN()});  // ignored
+  EXPECT_EQ(map.size(), 2u);
+  // The kept point is where it was seen, not the cell's centre.
+  EXPECT_NEAR(map.NearestAbove({0.7, 0.6}, 0, 1), 0, 1e-12);
+  EXPECT_NEAR(map.NearestAbove({0, 0}, 9, 3), geo::Vec2(0.7, 0.6).norm(),
+              1e-12);
+  // Only points at least min_z high count, and only within the radius.
+  EXPECT_NEAR(map.NearestAbove({-3, 0}, 0, 3), 0.5, 1e-12);
+  EXPECT_NEAR(map.NearestAbove({-3, 0}, 3, 5), geo::Vec2(3.7, 0.6).norm(),
+              1e-12);
+  EXPECT_EQ(map.NearestAbove({-3, 0}, 11, 5),
+            std::numeric_limits<double>::infinity());
+  EXPECT_EQ(map.NearestAbove({-3, 0}, 3, 2),
+            std::numeric_limits<double>::infinity());
+  EXPECT_EQ(map.HighestWithin({-3, 0}, 1), 2);
+  EXPECT_EQ(map.HighestWithin({-3, 0}, 5), 10);
+  // Negative coordinates far out land in their own cells.
+  map.Add({-100.5, -200.5, 7});
+  EXPECT_NEAR(map.NearestAbove({-100, -200}, 7, 1), geo::Vec2(0.5, 0.5).norm(),
+              1e-12);
+  // Nearest first, ties by position; a radius larger than the map scans
+  // every point.
+  const std::vector<geo::Vec2> near = map.PointsNearAbove({0, 0}, 0, 1000, 10);
+  ASSERT_EQ(near.size(), 3u);
+  EXPECT_EQ(near[0], geo::Vec2(0.7, 0.6));
+  EXPECT_EQ(near[1], geo::Vec2(-3.5, 0));
+  EXPECT_EQ(map.PointsNearAbove({0, 0}, 5, 1000, 10).size(), 2u);
+  EXPECT_EQ(map.PointsNearAbove({0, 0}, 0, 1000, 1).size(), 1u);
 }
 
 TEST(ObstacleMapTest, HeightAlongIsTheTallestFootprintTheSegmentEnters) {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <numbers>
+#include <optional>
 #include <set>
 
 #include "agents/core/fake_world_test_util.h"
@@ -454,6 +456,225 @@ TEST(SeenSurfaceTest, LeaderGivesUpAViewpointBesideAWallItSeesOnTheWay) {
   EXPECT_EQ(world.collisions(), 0);
   ASSERT_TRUE(world.agent(1).holding().has_value());
   EXPECT_EQ(world.agent(1).holding()->partition_ids, std::vector<int>{1});
+}
+
+// With keep_clear_of_seen_surfaces: a drone that gave a viewpoint beside an
+// unknown wall up turns towards its next one and creeps until a frame along
+// the new heading has shown the way (frames come at camera rate: a drone
+// that gave up a viewpoint next to a wall and sped off along it reached the
+// part it had not seen before the next frame).
+TEST(SeenSurfaceTest, TurningToTheNextViewpointItCreepsUntilAFrameShowsTheWay) {
+  Config config = BaseConfig(Variant::kOB, 2);
+  config.keep_clear_of_seen_surfaces = true;
+  FakeWorld world(WorldOptions{},
+                  {Box{geo::Vec2(-40, -10), geo::Vec2(-30, 10), 12}}, config, 1,
+                  3);
+  world.SetScriptedPosition(2, {10, 20, 6});
+  world.SetScriptedPosition(3, {0, -20, 6});
+  RunTicks(world, 20);
+  const int64_t t0 = world.tick();
+  // Item 0 at 1.5 m from the wall x = -30 (given up once the wall is in
+  // sight); item 1 to the north-west, some 50 degrees off that heading.
+  auto offer = OfferFrom(2, 1, {-28.5, 5, 6}, t0);
+  const geo::Vec3 next(-32.5, 35, 6);
+  offer.items[1].first_viewpoint_m = next;
+  world.Inject(2, 0, offer);
+  RunTicks(world, 3);
+  const Decision decision = DecisionFor(offer, {1, 3});
+  world.Inject(2, 0, decision);
+  RunTicks(world, 3);
+  world.Inject(
+      2, 1,
+      Confirm{offer.auction_id, decision.teams[0].team_id, world.tick() + 600});
+  const int64_t confirmed = world.tick();
+  ASSERT_TRUE(RunUntil(
+      world, [&] { return !SentBy1<CaptureAt>(world, confirmed).empty(); },
+      600));
+  // From the give-up until the drone faces its next goal: slow.
+  double fastest_turning = 0;
+  ASSERT_TRUE(RunUntil(
+      world,
+      [&] {
+        const DroneState& s = world.state(1);
+        const geo::Vec2 to = (next - s.position_m).head<2>();
+        const bool facing =
+            std::abs(std::remainder(std::atan2(to.y(), to.x()) - s.yaw_rad,
+                                    2 * std::numbers::pi)) < 0.15;
+        if (!facing) {
+          fastest_turning =
+              std::max(fastest_turning, s.velocity_mps.head<2>().norm());
+        }
+        return facing;
+      },
+      200));
+  EXPECT_LE(fastest_turning, 1.05);
+  // Then on at cruise speed.
+  EXPECT_TRUE(RunUntil(
+      world, [&] { return world.state(1).velocity_mps.head<2>().norm() > 3.0; },
+      100));
+  EXPECT_EQ(world.collisions(), 0);
+}
+
+// Drone 1 (already flying in `world`) takes a constellation whose first
+// viewpoint `under` lies under the roof of `building`, a building nobody
+// has reported (as a neighbour's plan can put one, made before the
+// building was found), and the next one in the open. Runs until drone 1
+// sends its first CaptureAt (at most 60 s), with teammate 3 and the
+// auctioneer keeping in touch.
+struct UnderRoofRun {
+  std::optional<CaptureAt> first;   // drone 1's first CaptureAt
+  double seconds = 0;               // from the Confirm to it
+  double lowest_over_roof_m = 1e9;  // over the footprint (1 m around)
+};
+UnderRoofRun FlyToAViewpointUnderARoof(FakeWorld& world, const Box& building,
+                                       const geo::Vec3& under, double tick_s) {
+  const int64_t t0 = world.tick();
+  auto offer = OfferFrom(2, 1, under, t0);
+  offer.items[1].first_viewpoint_m = {20, 0, 6};
+  world.Inject(2, 0, offer);
+  RunTicks(world, 3);
+  const Decision decision = DecisionFor(offer, {1, 3});
+  const TeamId team = decision.teams[0].team_id;
+  world.Inject(2, 0, decision);
+  RunTicks(world, 3);
+  world.Inject(2, 1, Confirm{offer.auction_id, team, world.tick() + 300});
+  const int64_t confirmed = world.tick();
+  UnderRoofRun run;
+  RunUntil(
+      world,
+      [&] {
+        if (world.tick() % 20 == 0) {
+          Heartbeat member;
+          member.team_id = team;
+          member.in_team = true;
+          member.position_m = {0, -20, 6};
+          world.Inject(3, 0, member);
+          Heartbeat auctioneer;
+          auctioneer.leases = {{team, world.tick() + 300}};
+          world.Inject(2, 0, auctioneer);
+        }
+        const geo::Vec3 p = world.state(1).position_m;
+        if (p.x() > building.min_m.x() - 1 && p.x() < building.max_m.x() + 1 &&
+            p.y() > building.min_m.y() - 1 && p.y() < building.max_m.y() + 1) {
+          run.lowest_over_roof_m =
+              std::min(run.lowest_over_roof_m, p.z() - building.height_m);
+        }
+        return !SentBy1<CaptureAt>(world, confirmed).empty();
+      },
+      1200);
+  const auto sent = SentBy1<CaptureAt>(world, confirmed);
+  if (!sent.empty()) {
+    run.first = sent[0].payload;
+    run.seconds = (sent[0].tick - confirmed) * tick_s;
+  }
+  return run;
+}
+
+double NearestTo(const std::vector<geo::Vec2>& points, const geo::Vec3& p) {
+  double nearest = 1e9;
+  for (const geo::Vec2& q : points) {
+    nearest = std::min(nearest, (q - p.head<2>()).norm());
+  }
+  return nearest;
+}
+
+// With keep_clear_of_seen_surfaces, a roof seen ahead from above: drone 1
+// flies high and comes down only near its goal; it sees the low roof ahead
+// on the way, gives the constellation up, and never comes down onto it.
+TEST(SeenSurfaceTest, MemberGivesUpAViewpointUnderALowRoofSeenFromAbove) {
+  Config config = BaseConfig(Variant::kOB, 2);
+  config.keep_clear_of_seen_surfaces = true;
+  config.cruise_altitude_m = 14;
+  WorldOptions options;
+  options.roof_points = true;
+  const Box low{geo::Vec2(-40, -10), geo::Vec2(-30, 10), 6};
+  FakeWorld world(options, {low}, config, 1, 3);
+  world.SetScriptedPosition(2, {10, 20, 14});
+  world.SetScriptedPosition(3, {0, -20, 14});
+  ASSERT_TRUE(RunUntil(
+      world, [&] { return world.state(1).position_m.z() > 13.5; }, 400));
+  ASSERT_EQ(world.agent(1).role(), Role::kExplore);
+  const geo::Vec3 under(-35, 0, 4);  // 2 m under the roof
+  const UnderRoofRun run =
+      FlyToAViewpointUnderARoof(world, low, under, config.tick_s);
+  ASSERT_TRUE(run.first.has_value());
+  EXPECT_TRUE(run.first->skip);
+  EXPECT_EQ(run.first->item_index, 0);
+  // The skip names roof points near the viewpoint, for the re-plan.
+  EXPECT_LT(NearestTo(run.first->seen_points_m, under), 3);
+  // Given up on sight, not after stuck_s (60 s) of hovering over the roof.
+  EXPECT_LT(run.seconds, 30);
+  EXPECT_GT(run.lowest_over_roof_m, 2.0);
+  EXPECT_EQ(world.collisions(), 0);
+  RunTicks(world, 400);  // and some time later still clear of it
+  EXPECT_EQ(world.collisions(), 0);
+}
+
+// With keep_clear_of_seen_surfaces, a roof never in view ahead: drone 1
+// flies so high that the roof is out of range ahead; it looks down as it
+// comes down to its goal, sees the roof under it, stops min_separation_m
+// above it and gives the constellation up.
+TEST(SeenSurfaceTest, MemberLooksDownAsItDescendsAndStopsAboveAnUnseenRoof) {
+  Config config = BaseConfig(Variant::kOB, 2);
+  config.keep_clear_of_seen_surfaces = true;
+  WorldOptions options;
+  options.roof_points = true;
+  const Box block{geo::Vec2(-40, -10), geo::Vec2(-30, 10), 12};
+  FakeWorld world(options, {block}, config, 1, 3);
+  world.SetScriptedPosition(2, {10, 20, 6});
+  world.SetScriptedPosition(3, {0, -20, 6});
+  RunTicks(world, 20);
+  world.Teleport(1, {0, 0, 45});  // as after a roof constellation
+  const geo::Vec3 under(-35, 0, 6);
+  const UnderRoofRun run =
+      FlyToAViewpointUnderARoof(world, block, under, config.tick_s);
+  ASSERT_TRUE(run.first.has_value());
+  EXPECT_TRUE(run.first->skip);
+  EXPECT_EQ(run.first->item_index, 0);
+  EXPECT_LT(NearestTo(run.first->seen_points_m, under), 3);
+  EXPECT_LT(run.seconds, 40);
+  EXPECT_GT(run.lowest_over_roof_m, 2.0);
+  EXPECT_EQ(world.collisions(), 0);
+}
+
+// With keep_clear_of_seen_surfaces: a drone high up after a roof
+// constellation comes down where it is; finding a lower building on the
+// way, it comes down to the cruise altitude before it closes in on it
+// (closing in while descending met the roof edge of such a building).
+TEST(SeenSurfaceTest, ObserverFoundFromAboveComesDownBeforeItClosesIn) {
+  Config config = BaseConfig(Variant::kOB, 2);
+  config.keep_clear_of_seen_surfaces = true;
+  WorldOptions options;
+  options.roof_points = true;
+  // East of the ground station, where drone 1 heads (see above).
+  const Box low{geo::Vec2(14, -6), geo::Vec2(26, 6), 10};
+  FakeWorld world(options, {low}, config, 1, 3);
+  world.SetScriptedPosition(2, {-10, 20, 6});
+  world.SetScriptedPosition(3, {-10, -20, 6});
+  RunTicks(world, 20);
+  world.Teleport(1, {0, 0, 24});
+  const int64_t settled = world.tick() + 40;  // its speed east has died down
+  double fastest_high = 0;  // horizontal speed observing, above cruise + 1
+  bool observed = false;
+  ASSERT_TRUE(RunUntil(
+      world,
+      [&] {
+        const DroneState& s = world.state(1);
+        if (world.agent(1).role() == Role::kObserve) {
+          observed = true;
+          if (world.tick() > settled &&
+              s.position_m.z() > config.cruise_altitude_m + 1.5) {
+            fastest_high =
+                std::max(fastest_high, s.velocity_mps.head<2>().norm());
+          }
+        }
+        // Done once it follows the wall at cruise altitude.
+        return observed && s.position_m.z() < config.cruise_altitude_m + 0.5 &&
+               s.position_m.x() > low.min_m.x() - config.wall_distance_m - 1;
+      },
+      1200));
+  EXPECT_LT(fastest_high, 0.5);
+  EXPECT_EQ(world.collisions(), 0);
 }
 
 // --- Auctioneer side

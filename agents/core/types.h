@@ -66,7 +66,8 @@ struct Detection {
 struct PerceptionResult {
   int64_t tick = 0;  // tick the frame was rendered at
   geo::Vec3 camera_position_m = geo::Vec3::Zero();  // drone position then, m
-  double camera_yaw_rad = 0;  // camera heading then, radians
+  double camera_yaw_rad = 0;    // camera heading then, radians
+  double camera_pitch_rad = 0;  // camera elevation then, radians (0 = level)
   std::vector<Detection> detections;
   // Free distance along the camera axis before anything (object, obstacle)
   // at flight level, m; +inf when nothing within sensor range.

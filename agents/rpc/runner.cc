@@ -226,6 +226,7 @@ PerceptionResult Runner::CallPerceive(int64_t tick) {
   }
   out.camera_position_m = FromProto(reply.camera_pose().position());
   out.camera_yaw_rad = reply.camera_pose().yaw();
+  out.camera_pitch_rad = reply.camera_pose().pitch();
   out.free_distance_ahead_m = reply.free_distance_ahead_m();
   for (const v1::Detection& d : reply.detections()) {
     if (d.detection_class() == v1::DETECTION_CLASS_DRONE) continue;
