@@ -2,6 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "absl/strings/str_cat.h"
 #include "services/common/status.h"
 
@@ -27,94 +30,222 @@ v1::ChannelConfig ToProto(const ChannelConfig& config) {
   return proto;
 }
 
-BrokerServiceImpl::BrokerServiceImpl(ChannelConfig config) : relay_(config) {}
+// One agent's stream: reading its next Up, waiting for its tick to
+// complete, writing its Down, or finished. State changes under the
+// service's lock; the gRPC operations they call for are started after it is
+// released (Actions), and only by the party that made the change, so that
+// no operation starts on a finished stream.
+class BrokerServiceImpl::Stream final
+    : public grpc::ServerBidiReactor<v1::Up, v1::Down> {
+ public:
+  enum class State { kReading, kWaiting, kWriting, kFinished };
 
-void BrokerServiceImpl::Shutdown() {
-  std::lock_guard<std::mutex> lock(mu_);
-  shutting_down_ = true;
-  changed_.notify_all();
-}
-
-grpc::Status BrokerServiceImpl::Connect(
-    grpc::ServerContext* context,
-    grpc::ServerReaderWriter<v1::Down, v1::Up>* stream) {
-  return rpc::Guard("Broker.Connect",
-                    [&] { return RunStream(context, stream); });
-}
-
-absl::Status BrokerServiceImpl::RunStream(
-    grpc::ServerContext* context,
-    grpc::ServerReaderWriter<v1::Down, v1::Up>* stream) {
-  v1::Up up;
-  if (!stream->Read(&up)) return absl::OkStatus();
-  if (!up.has_hello()) {
-    return absl::InvalidArgumentError(
-        "up.hello must be set in the first message of a stream");
+  explicit Stream(BrokerServiceImpl* service) : service_(service) {
+    Actions actions;
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      service_->streams_.insert(this);
+      if (service_->shutting_down_) {
+        EndLocked(absl::CancelledError("broker is shutting down"), actions);
+      } else {
+        actions.push_back({this, Op::kRead, {}});
+      }
+    }
+    Run(actions);
   }
-  const DroneId drone = up.hello().drone_id();
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (absl::Status s = relay_.Join(drone, up.tick()); !s.ok()) return s;
-  }
-  spdlog::debug("drone {} connected at tick {}", drone, up.tick());
 
-  auto leave = [&] {
-    std::lock_guard<std::mutex> lock(mu_);
-    relay_.Leave(drone);
-    changed_.notify_all();
-  };
-  while (true) {
+  void OnReadDone(bool ok) override {
+    Actions actions;
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      ReadDoneLocked(ok, actions);
+    }
+    Run(actions);
+  }
+
+  void OnWriteDone(bool ok) override {
+    Actions actions;
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      if (!ok || cancelled_ || service_->shutting_down_) {
+        if (joined_) {
+          spdlog::debug("drone {} disconnected after tick {}", drone_,
+                        last_tick_);
+        }
+        EndLocked(absl::CancelledError("stream closed"), actions);
+      } else {
+        state_ = State::kReading;
+        actions.push_back({this, Op::kRead, {}});
+      }
+    }
+    Run(actions);
+  }
+
+  // An outstanding read or write fails on its own; a stream waiting for
+  // its tick has none, so it is ended here.
+  void OnCancel() override {
+    Actions actions;
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      cancelled_ = true;
+      if (state_ == State::kWaiting) {
+        EndLocked(absl::CancelledError("stream cancelled"), actions);
+      }
+    }
+    Run(actions);
+  }
+
+  void OnDone() override {
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      service_->streams_.erase(this);
+    }
+    delete this;
+  }
+
+  State state() const { return state_; }
+  int64_t waiting_tick() const { return last_tick_; }
+  DroneId drone() const { return drone_; }
+
+  // The tick it waits for is complete: its deliveries go out.
+  void WriteLocked(Actions& actions) {
+    state_ = State::kWriting;
+    down_.Clear();
+    down_.set_tick(last_tick_ + 1);
+    for (auto& item : service_->relay_.Deliver(drone_, last_tick_ + 1)) {
+      *down_.add_incoming() = *item.payload;
+    }
+    actions.push_back({this, Op::kWrite, {}});
+  }
+
+  // Leaves the relay and finishes with `status`; streams whose tick this
+  // completes get their deliveries.
+  void EndLocked(const absl::Status& status, Actions& actions) {
+    if (state_ == State::kFinished) return;
+    state_ = State::kFinished;
+    if (joined_) service_->relay_.Leave(drone_);
+    actions.push_back({this, Op::kFinish, rpc::ToGrpcStatus(status)});
+    service_->DispatchLocked(actions);
+  }
+
+  static void Run(const Actions& actions) {
+    for (const Action& a : actions) {
+      switch (a.op) {
+        case Op::kRead:
+          a.stream->StartRead(&a.stream->up_);
+          break;
+        case Op::kWrite:
+          a.stream->StartWrite(&a.stream->down_);
+          break;
+        case Op::kFinish:
+          a.stream->Finish(a.status);
+          break;
+      }
+    }
+  }
+
+ private:
+  void ReadDoneLocked(bool ok, Actions& actions) {
+    if (!ok || service_->shutting_down_) {  // the agent closed its side
+      if (joined_) {
+        spdlog::debug("drone {} disconnected after tick {}", drone_,
+                      last_tick_);
+      }
+      EndLocked(ok ? absl::CancelledError("broker is shutting down")
+                   : absl::OkStatus(),
+                actions);
+      return;
+    }
+    if (!joined_) {
+      if (!up_.has_hello()) {
+        EndLocked(absl::InvalidArgumentError(
+                      "up.hello must be set in the first message of a stream"),
+                  actions);
+        return;
+      }
+      drone_ = up_.hello().drone_id();
+      if (absl::Status s = service_->relay_.Join(drone_, up_.tick()); !s.ok()) {
+        EndLocked(s, actions);
+        return;
+      }
+      joined_ = true;
+      spdlog::debug("drone {} connected at tick {}", drone_, up_.tick());
+    }
     std::vector<Relay<Payload>::Item> items;
-    items.reserve(up.outgoing_size());
-    for (v1::Envelope& envelope : *up.mutable_outgoing()) {
+    items.reserve(up_.outgoing_size());
+    for (v1::Envelope& envelope : *up_.mutable_outgoing()) {
+      if (envelope.payload_case() == v1::Envelope::PAYLOAD_NOT_SET) {
+        EndLocked(absl::InvalidArgumentError(
+                      absl::StrCat("envelope.payload must be set (drone ",
+                                   drone_, ", seq ", envelope.seq(), ")")),
+                  actions);
+        return;
+      }
       Relay<Payload>::Item item;
       item.header =
           Header{envelope.from(), envelope.to(), envelope.sent_tick(),
                  envelope.seq(), static_cast<int>(envelope.payload_case())};
-      if (envelope.payload_case() == v1::Envelope::PAYLOAD_NOT_SET) {
-        leave();
-        return absl::InvalidArgumentError(
-            absl::StrCat("envelope.payload must be set (drone ", drone,
-                         ", seq ", envelope.seq(), ")"));
-      }
       item.payload = std::make_shared<const v1::Envelope>(std::move(envelope));
       items.push_back(std::move(item));
     }
-    const int64_t tick = up.tick();
-    v1::Down down;
-    {
-      std::unique_lock<std::mutex> lock(mu_);
-      absl::Status s = relay_.Submit(
-          drone, tick, std::move(items),
-          geo::Vec3(up.position().x(), up.position().y(), up.position().z()));
-      if (!s.ok() || up.leaving()) {
-        relay_.Leave(drone);
-        changed_.notify_all();
-        return s;
-      }
-      // Only the last submission of a tick completes it; waking every
-      // stream on each submission costs a futex storm per tick.
-      if (relay_.Complete(tick)) changed_.notify_all();
-      changed_.wait(lock, [&] {
-        return shutting_down_ || context->IsCancelled() ||
-               relay_.Complete(tick);
-      });
-      if (shutting_down_ || context->IsCancelled()) {
-        relay_.Leave(drone);
-        changed_.notify_all();
-        return absl::CancelledError("broker is shutting down");
-      }
-      down.set_tick(tick + 1);
-      for (auto& item : relay_.Deliver(drone, tick + 1)) {
-        *down.add_incoming() = *item.payload;
-      }
+    const int64_t tick = up_.tick();
+    absl::Status s = service_->relay_.Submit(
+        drone_, tick, std::move(items),
+        geo::Vec3(up_.position().x(), up_.position().y(), up_.position().z()));
+    if (!s.ok() || up_.leaving()) {
+      EndLocked(s, actions);
+      return;
     }
-    if (!stream->Write(down) || !stream->Read(&up)) {
-      leave();
-      spdlog::debug("drone {} disconnected after tick {}", drone, tick);
-      return absl::OkStatus();
+    last_tick_ = tick;
+    state_ = State::kWaiting;
+    service_->DispatchLocked(actions);
+  }
+
+  BrokerServiceImpl* service_;
+  v1::Up up_;
+  v1::Down down_;
+  DroneId drone_ = 0;
+  bool joined_ = false;
+  bool cancelled_ = false;
+  State state_ = State::kReading;
+  int64_t last_tick_ = -1;  // the tick last submitted
+};
+
+BrokerServiceImpl::BrokerServiceImpl(ChannelConfig config) : relay_(config) {}
+
+void BrokerServiceImpl::Shutdown() {
+  Actions actions;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    shutting_down_ = true;
+    // Reading and writing streams end when their operation completes.
+    for (Stream* stream : streams_) {
+      if (stream->state() == Stream::State::kWaiting) {
+        stream->EndLocked(absl::CancelledError("broker is shutting down"),
+                          actions);
+      }
     }
   }
+  Stream::Run(actions);
+}
+
+grpc::ServerBidiReactor<v1::Up, v1::Down>* BrokerServiceImpl::Connect(
+    grpc::CallbackServerContext*) {
+  return new Stream(this);
+}
+
+void BrokerServiceImpl::DispatchLocked(Actions& actions) {
+  std::vector<Stream*> due;
+  for (Stream* stream : streams_) {
+    if (stream->state() == Stream::State::kWaiting &&
+        relay_.Complete(stream->waiting_tick())) {
+      due.push_back(stream);
+    }
+  }
+  std::sort(due.begin(), due.end(), [](const Stream* a, const Stream* b) {
+    return a->drone() < b->drone();
+  });
+  for (Stream* stream : due) stream->WriteLocked(actions);
 }
 
 grpc::Status BrokerServiceImpl::GetCounters(grpc::ServerContext*,
