@@ -2,6 +2,7 @@
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <malloc.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -50,6 +51,12 @@ void AddServerFlags(CLI::App& app, ServerOptions& options) {
 
 void SetUpProcess() {
   absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
+  // Frames and messages of the same few sizes are allocated and freed every
+  // tick: fixed thresholds keep glibc from handing their pages back to the
+  // kernel and faulting them in again on the next one (page faults are
+  // dear on a virtual machine).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 }
 
 absl::Status SetLogLevel(const std::string& level) {

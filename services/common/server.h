@@ -34,7 +34,8 @@ absl::Status SetLogLevel(const std::string& level);
 
 // Process-wide settings every simcov binary starts with, before it starts
 // threads: abseil's mutex deadlock detection off (Debian's abseil has it on;
-// it keeps a global lock graph that every gRPC mutex acquisition updates).
+// it keeps a global lock graph that every gRPC mutex acquisition updates),
+// and glibc's malloc thresholds fixed, so that freed memory is kept.
 void SetUpProcess();
 
 // Splits "HOST:PORT" ("[::1]:5" for IPv6). Error names the bad value.

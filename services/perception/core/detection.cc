@@ -216,7 +216,14 @@ absl::StatusOr<DetectionResult> Detect(const DepthFrame& frame,
     d.clipped_bottom = d.v_max == height - 1;
     if (max_points_per_detection > 0 &&
         d.detection_class == DetectionClass::kObject) {
-      std::sort(members.begin(), members.end());
+      // The members in pixel order: every one lies at or after the seed,
+      // so a scan of the labels from there replaces a sort.
+      const int32_t own = next_label - 1;
+      const size_t size = members.size();
+      members.clear();
+      for (size_t i = seed; members.size() < size; ++i) {
+        if (label[i] == own) members.push_back(static_cast<int>(i));
+      }
       const size_t count = std::min(
           members.size(), static_cast<size_t>(max_points_per_detection));
       d.points_m.reserve(count);
