@@ -30,6 +30,7 @@ absl::Status MissionHost::Load(const ScenarioSpec& scenario, int drone_count,
   published_tick_ = -1;
   wall_time_s_ = 0;
   cv_.notify_all();
+  Notify(lock);
   return absl::OkStatus();
 }
 
@@ -48,6 +49,7 @@ absl::Status MissionHost::Start(double realtime_factor) {
   start_wall_ = std::chrono::steady_clock::now();
   if (ReadyLocked()) published_tick_ = sim_->tick();
   cv_.notify_all();
+  Notify(lock);
   return absl::OkStatus();
 }
 
@@ -56,6 +58,7 @@ absl::Status MissionHost::Stop() {
   if (!sim_) return absl::FailedPreconditionError("no scenario loaded");
   sim_->Stop("stopped");
   cv_.notify_all();
+  Notify(lock);
   return absl::OkStatus();
 }
 
@@ -64,6 +67,7 @@ void MissionHost::Shutdown() {
   shutdown_ = true;
   if (sim_) sim_->Stop("server shut down");
   cv_.notify_all();
+  Notify(lock);
 }
 
 bool MissionHost::ReadyLocked() const {
@@ -92,19 +96,20 @@ absl::StatusOr<int64_t> MissionHost::Join(int id) {
   joined_[id - 1] = 1;
   if (published_tick_ < 0 && ReadyLocked()) published_tick_ = sim_->tick();
   cv_.notify_all();
-  return generation_;
+  const int64_t generation = generation_;
+  Notify(lock);
+  return generation;
 }
 
-bool MissionHost::AwaitObservation(int id, int64_t generation,
-                                   ObservationView* out) {
-  std::unique_lock<std::mutex> lock(mu_);
+bool MissionHost::DueLocked(int i, int64_t generation) const {
+  if (shutdown_ || generation != generation_) return true;
+  if (final_sent_[i]) return true;
+  if (!sim_->alive(i + 1) || sim_->mission_over()) return true;
+  return published_tick_ >= next_tick_[i];
+}
+
+bool MissionHost::TakeLocked(int id, int64_t generation, ObservationView* out) {
   const int i = id - 1;
-  cv_.wait(lock, [&] {
-    if (shutdown_ || generation != generation_) return true;
-    if (final_sent_[i]) return true;
-    if (!sim_->alive(id) || sim_->mission_over()) return true;
-    return published_tick_ >= next_tick_[i];
-  });
   if (generation != generation_ || final_sent_[i]) return false;
   if (shutdown_ && !sim_->mission_over()) return false;
   const Simulation& sim = *sim_;
@@ -125,6 +130,28 @@ bool MissionHost::AwaitObservation(int id, int64_t generation,
   return true;
 }
 
+bool MissionHost::AwaitObservation(int id, int64_t generation,
+                                   ObservationView* out) {
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait(lock, [&] { return DueLocked(id - 1, generation); });
+  return TakeLocked(id, generation, out);
+}
+
+bool MissionHost::PollObservation(int id, int64_t generation,
+                                  ObservationView* out, bool* end) {
+  std::unique_lock<std::mutex> lock(mu_);
+  *end = false;
+  if (!DueLocked(id - 1, generation)) return false;
+  if (TakeLocked(id, generation, out)) return true;
+  *end = true;
+  return false;
+}
+
+void MissionHost::Notify(std::unique_lock<std::mutex>& lock) {
+  lock.unlock();
+  if (listener_) listener_();
+}
+
 void MissionHost::Submit(int id, int64_t generation,
                          const DroneCommand& command,
                          const absl::Status& pre_status) {
@@ -136,7 +163,7 @@ void MissionHost::Submit(int id, int64_t generation,
     pending_[id] = DroneCommand{sim_->tick(), Setpoint::Hold(), std::nullopt};
     pre_status_[id] = pre_status;
   }
-  MaybeStepLocked(lock);
+  if (MaybeStepLocked(lock)) Notify(lock);
 }
 
 void MissionHost::Leave(int id, int64_t generation) {
@@ -150,15 +177,16 @@ void MissionHost::Leave(int id, int64_t generation) {
   if (published_tick_ < 0 && ReadyLocked()) published_tick_ = sim_->tick();
   MaybeStepLocked(lock);
   cv_.notify_all();
+  Notify(lock);
 }
 
-void MissionHost::MaybeStepLocked(std::unique_lock<std::mutex>& lock) {
+bool MissionHost::MaybeStepLocked(std::unique_lock<std::mutex>& lock) {
   if (stepping_ || !sim_ || sim_->mission_over() || published_tick_ < 0 ||
       published_tick_ != sim_->tick()) {
-    return;
+    return false;
   }
   for (int id = 1; id <= sim_->drone_count(); ++id) {
-    if (sim_->alive(id) && !pending_.count(id)) return;
+    if (sim_->alive(id) && !pending_.count(id)) return false;
   }
   const auto t0 = std::chrono::steady_clock::now();
   std::map<int, DroneCommand> commands;
@@ -182,10 +210,11 @@ void MissionHost::MaybeStepLocked(std::unique_lock<std::mutex>& lock) {
     std::this_thread::sleep_until(due);
     lock.lock();
     stepping_ = false;
-    if (gen != generation_) return;
+    if (gen != generation_) return false;
   }
   published_tick_ = sim_->tick();
   cv_.notify_all();
+  return true;
 }
 
 int64_t MissionHost::AwaitTick(int64_t after_tick,

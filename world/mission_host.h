@@ -58,6 +58,18 @@ class MissionHost {
   // for it). Returns false when the stream should end without one (a new
   // mission was loaded, or shutdown).
   bool AwaitObservation(int id, int64_t generation, ObservationView* out);
+  // AwaitObservation without the wait: true with `out` filled when drone
+  // `id` has a new observation; otherwise false, with `*end` true when the
+  // stream should end without one and false when it is not due yet.
+  bool PollObservation(int id, int64_t generation, ObservationView* out,
+                       bool* end);
+  // `listener` is called, without the host's lock, after every change that
+  // can make an observation due or end a stream (a step, join, leave, load,
+  // start, stop, shutdown); it may call back into the host. Set it before
+  // any other call.
+  void SetChangeListener(std::function<void()> listener) {
+    listener_ = std::move(listener);
+  }
   // One command for the tick last observed; `pre_status` not OK means the
   // message could not be converted (the drone holds and is told why).
   void Submit(int id, int64_t generation, const DroneCommand& command,
@@ -79,7 +91,16 @@ class MissionHost {
 
  private:
   bool ReadyLocked() const;
-  void MaybeStepLocked(std::unique_lock<std::mutex>& lock);
+  // Steps once every drone has submitted; true when it published a tick.
+  bool MaybeStepLocked(std::unique_lock<std::mutex>& lock);
+  // Whether drone slot `i` has something to take: an observation, or the
+  // end of its stream.
+  bool DueLocked(int i, int64_t generation) const;
+  // Takes drone `id`'s observation; false when its stream ends instead.
+  // REQUIRES: DueLocked(id - 1, generation).
+  bool TakeLocked(int id, int64_t generation, ObservationView* out);
+  // Unlocks `lock` and calls the listener.
+  void Notify(std::unique_lock<std::mutex>& lock);
 
   mutable std::mutex mu_;
   std::condition_variable cv_;
@@ -97,6 +118,7 @@ class MissionHost {
   std::map<int, absl::Status> reported_status_;
   int64_t published_tick_ = -1;
   std::chrono::steady_clock::time_point start_wall_;
+  std::function<void()> listener_;
   double wall_time_s_ = 0;
 };
 

@@ -28,50 +28,218 @@ void SnapshotToProto(const Simulation& sim, bool running, size_t log_from,
 
 }  // namespace
 
-grpc::Status WorldDriveImpl::Drive(
-    grpc::ServerContext* context,
-    grpc::ServerReaderWriter<v1::Observation, v1::DriveCommand>* stream) {
-  return simcov::rpc::Guard("WorldDrive.Drive", [&]() -> absl::Status {
-    v1::DriveCommand join;
-    if (!stream->Read(&join)) {
-      return absl::InvalidArgumentError(
+// One drone's stream: reading its join, waiting for an observation,
+// writing it, reading the command, or finished. States change under the
+// service's lock; the gRPC operations they call for start after it is
+// released, each by the party that made the change. Host calls are made
+// without the service's lock (a submission that completes a tick calls the
+// change listener, which takes it).
+class WorldDriveImpl::Stream final
+    : public grpc::ServerBidiReactor<v1::DriveCommand, v1::Observation> {
+ public:
+  enum class State { kJoining, kAwaiting, kWriting, kReading, kFinished };
+
+  explicit Stream(WorldDriveImpl* service) : service_(service) {
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      service_->streams_.insert(this);
+    }
+    StartRead(&in_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (state_ == State::kJoining) {
+      Joined(ok);
+    } else {
+      Commanded(ok);
+    }
+  }
+
+  void OnWriteDone(bool ok) override {
+    Actions actions;
+    bool leave = false;
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      if (!ok || cancelled_) {
+        leave = true;
+        FinishLocked(absl::CancelledError("stream closed by the client"),
+                     actions);
+      } else if (view_.mission_over) {
+        FinishLocked(absl::OkStatus(), actions);
+      } else {
+        state_ = State::kReading;
+        actions.push_back({this, Op::kRead, {}});
+      }
+    }
+    if (leave) service_->host_->Leave(id_, generation_);
+    Run(actions);
+  }
+
+  // An outstanding read or write fails on its own; a stream waiting for
+  // its observation has none, so it is ended here.
+  void OnCancel() override {
+    Actions actions;
+    bool leave = false;
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      cancelled_ = true;
+      if (state_ == State::kAwaiting) {
+        leave = true;
+        FinishLocked(absl::CancelledError("stream closed by the client"),
+                     actions);
+      }
+    }
+    if (leave) service_->host_->Leave(id_, generation_);
+    Run(actions);
+  }
+
+  void OnDone() override {
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      service_->streams_.erase(this);
+    }
+    delete this;
+  }
+
+  State state() const { return state_; }
+
+  // Waiting: takes the observation if it is due (or ends the stream).
+  void PollLocked(Actions& actions) {
+    bool end = false;
+    if (service_->host_->PollObservation(id_, generation_, &view_, &end)) {
+      obs_.Clear();
+      ObservationToProto(view_, &obs_);
+      state_ = State::kWriting;
+      actions.push_back({this, Op::kWrite, {}});
+    } else if (end) {
+      FinishLocked(absl::CancelledError("the mission was replaced or the "
+                                        "server is shutting down"),
+                   actions);
+    }
+  }
+
+ private:
+  friend class WorldDriveImpl;
+
+  void Joined(bool ok) {
+    absl::Status status;
+    if (!ok) {
+      status = absl::InvalidArgumentError(
           "the stream must start with a DriveCommand carrying drone_id");
+    } else {
+      id_ = static_cast<int>(std::min<uint32_t>(in_.drone_id(), 1u << 30));
+      absl::StatusOr<int64_t> generation = service_->host_->Join(id_);
+      if (generation.ok()) {
+        generation_ = *generation;
+        spdlog::debug("drone {} joined", id_);
+      }
+      status = generation.status();
     }
-    const int id =
-        static_cast<int>(std::min<uint32_t>(join.drone_id(), 1u << 30));
-    absl::StatusOr<int64_t> generation = host_->Join(id);
-    if (!generation.ok()) return generation.status();
-    spdlog::debug("drone {} joined", id);
-    v1::DriveCommand in;
-    while (true) {
-      ObservationView view;
-      if (!host_->AwaitObservation(id, *generation, &view)) {
-        return absl::CancelledError(
-            "the mission was replaced or the server "
-            "is shutting down");
+    Actions actions;
+    bool leave = false;
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      if (!status.ok()) {
+        FinishLocked(status, actions);
+      } else if (cancelled_) {
+        leave = true;
+        FinishLocked(absl::CancelledError("stream closed by the client"),
+                     actions);
+      } else {
+        state_ = State::kAwaiting;
+        PollLocked(actions);
       }
-      v1::Observation obs;
-      ObservationToProto(view, &obs);
-      if (context->IsCancelled() || !stream->Write(obs)) {
-        host_->Leave(id, *generation);
-        return absl::CancelledError("stream closed by the client");
-      }
-      if (view.mission_over) return absl::OkStatus();
-      if (!stream->Read(&in)) {
-        host_->Leave(id, *generation);
-        return absl::OkStatus();
-      }
-      DroneCommand command;
-      absl::Status pre = CommandFromProto(in, &command);
-      if (pre.ok() && in.drone_id() != 0 &&
-          static_cast<int>(in.drone_id()) != id) {
-        pre = absl::InvalidArgumentError(
-            absl::StrCat("drone_id must be ", id,
-                         " (this stream's drone) or 0, got ", in.drone_id()));
-      }
-      host_->Submit(id, *generation, command, pre);
     }
-  });
+    if (leave) service_->host_->Leave(id_, generation_);
+    Run(actions);
+  }
+
+  void Commanded(bool ok) {
+    if (!ok) {  // the agent closed its side: the drone counts as failed
+      Actions actions;
+      {
+        std::lock_guard<std::mutex> lock(service_->mu_);
+        FinishLocked(absl::OkStatus(), actions);
+      }
+      service_->host_->Leave(id_, generation_);
+      Run(actions);
+      return;
+    }
+    DroneCommand command;
+    absl::Status pre = CommandFromProto(in_, &command);
+    if (pre.ok() && in_.drone_id() != 0 &&
+        static_cast<int>(in_.drone_id()) != id_) {
+      pre = absl::InvalidArgumentError(
+          absl::StrCat("drone_id must be ", id_,
+                       " (this stream's drone) or 0, got ", in_.drone_id()));
+    }
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      state_ = State::kAwaiting;
+    }
+    // The last command of a tick steps the simulation; the host's change
+    // listener then hands every waiting stream its observation.
+    service_->host_->Submit(id_, generation_, command, pre);
+    Actions actions;
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      if (state_ == State::kAwaiting) PollLocked(actions);
+    }
+    Run(actions);
+  }
+
+  void FinishLocked(const absl::Status& status, Actions& actions) {
+    if (state_ == State::kFinished) return;
+    state_ = State::kFinished;
+    actions.push_back({this, Op::kFinish, simcov::rpc::ToGrpcStatus(status)});
+  }
+
+  WorldDriveImpl* service_;
+  v1::DriveCommand in_;
+  v1::Observation obs_;
+  ObservationView view_;
+  int id_ = 0;
+  int64_t generation_ = 0;
+  bool cancelled_ = false;
+  State state_ = State::kJoining;
+};
+
+WorldDriveImpl::WorldDriveImpl(MissionHost* host) : host_(host) {
+  host_->SetChangeListener([this] { OnHostChange(); });
+}
+
+grpc::ServerBidiReactor<v1::DriveCommand, v1::Observation>*
+WorldDriveImpl::Drive(grpc::CallbackServerContext*) {
+  return new Stream(this);
+}
+
+void WorldDriveImpl::OnHostChange() {
+  Actions actions;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (Stream* stream : streams_) {
+      if (stream->state() == Stream::State::kAwaiting) {
+        stream->PollLocked(actions);
+      }
+    }
+  }
+  Run(actions);
+}
+
+void WorldDriveImpl::Run(const Actions& actions) {
+  for (const Action& a : actions) {
+    switch (a.op) {
+      case Op::kRead:
+        a.stream->StartRead(&a.stream->in_);
+        break;
+      case Op::kWrite:
+        a.stream->StartWrite(&a.stream->obs_);
+        break;
+      case Op::kFinish:
+        a.stream->Finish(a.status);
+        break;
+    }
+  }
 }
 
 grpc::Status WorldDriveImpl::GetDepthFrame(grpc::ServerContext*,

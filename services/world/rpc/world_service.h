@@ -5,26 +5,49 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <mutex>
+#include <set>
+#include <vector>
+
 #include "simcov/v1/world.grpc.pb.h"
 #include "world/config.h"
 #include "world/mission_host.h"
 
 namespace simcov::world::rpc {
 
-class WorldDriveImpl final : public v1::WorldDrive::Service {
+// Drive uses gRPC's callback API: the callback whose command completes a
+// tick steps the simulation and writes every drone's next observation, with
+// no thread parked per stream.
+class WorldDriveImpl final
+    : public v1::WorldDrive::WithCallbackMethod_Drive<v1::WorldDrive::Service> {
  public:
-  explicit WorldDriveImpl(MissionHost* host) : host_(host) {}
+  // Registers itself as `host`'s change listener.
+  explicit WorldDriveImpl(MissionHost* host);
 
-  grpc::Status Drive(
-      grpc::ServerContext* context,
-      grpc::ServerReaderWriter<v1::Observation, v1::DriveCommand>* stream)
-      override;
+  grpc::ServerBidiReactor<v1::DriveCommand, v1::Observation>* Drive(
+      grpc::CallbackServerContext* context) override;
   grpc::Status GetDepthFrame(grpc::ServerContext* context,
                              const v1::DepthFrameRequest* request,
                              v1::DepthFrame* response) override;
 
  private:
+  class Stream;
+  enum class Op { kRead, kWrite, kFinish };
+  // A gRPC operation to start on a stream once the lock is released.
+  struct Action {
+    Stream* stream;
+    Op op;
+    grpc::Status status;  // kFinish
+  };
+  using Actions = std::vector<Action>;
+  static void Run(const Actions& actions);
+
+  // The host changed: streams waiting for an observation take it.
+  void OnHostChange();
+
   MissionHost* host_;
+  std::mutex mu_;  // the streams and their states; taken before the host's
+  std::set<Stream*> streams_;
 };
 
 class WorldAdminImpl final : public v1::WorldAdmin::Service {
