@@ -11,6 +11,7 @@ add_library(
   constellation_cmd.cc
   sweep_cmd.cc
   report_cmd.cc
+  compare_cmd.cc
   dashboard_cmd.cc)
 add_library(simcov::cli ALIAS simcov_cli)
 target_link_libraries(

@@ -2,6 +2,7 @@
 // missions, check scenarios, ask for constellations remotely.
 #include <CLI/CLI.hpp>
 
+#include "cli/compare_cmd.h"
 #include "cli/constellation_cmd.h"
 #include "cli/dashboard_cmd.h"
 #include "cli/db_cmd.h"
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   simcov::cli::AddRunCommand(app);
   simcov::cli::AddSweepCommand(app);
   simcov::cli::AddReportCommand(app);
+  simcov::cli::AddCompareCommand(app);
   simcov::cli::AddMissionsCommands(app);
   simcov::cli::AddDashboardCommand(app);
   simcov::cli::AddScenarioCommands(app);
