@@ -2230,8 +2230,15 @@ void Agent::FollowLeaderStep() {
   // FP: followers fly in formation beside their leader.
   const DroneId leader = FpLeader();
   const auto it = peers_.find(leader);
-  if (it == peers_.end() || it->second.role != Role::kExplore ||
+  // A leader silent for member_timeout_s has failed: its team cannot
+  // cover any more (fixed teams have no spare), so the follower explores on
+  // alone, as drones left over from the teams do (without observing).
+  if (it != peers_.end() &&
       tick_ - it->second.heard_tick > config_.Ticks(config_.member_timeout_s)) {
+    ExploreStep();
+    return;
+  }
+  if (it == peers_.end() || it->second.role != Role::kExplore) {
     Hover();
     out_->setpoint.velocity_mps.z() =
         Clamp(config_.cruise_altitude_m - self_.position_m.z(),

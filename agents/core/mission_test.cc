@@ -172,5 +172,28 @@ TEST(MissionFailureTest, DroneFailingMidTeamIsReplaced) {
   }
 }
 
+// FP: the leader fails. Its follower stops flying in formation and, once
+// the leader has been silent for member_timeout_s, explores on alone (the
+// team cannot cover without it) instead of hovering where it was.
+TEST(MissionFailureTest, FpFollowerOfAFailedLeaderExploresOn) {
+  const Config c = SmallArea(Variant::kFP, 2, 3);
+  FakeWorld world(WorldOptions{}, {}, c, 2, 2);
+  for (int i = 0; i < 200; ++i) world.Step();
+  world.Kill(1);
+  const int timeout_ticks = static_cast<int>(c.member_timeout_s / c.tick_s);
+  for (int i = 0; i < timeout_ticks + 40; ++i) world.Step();
+  const geo::Vec3 from = world.state(2).position_m;
+  double flown = 0;
+  geo::Vec3 last = from;
+  for (int i = 0; i < 200; ++i) {  // 10 s
+    world.Step();
+    flown += (world.state(2).position_m - last).norm();
+    last = world.state(2).position_m;
+  }
+  EXPECT_GT(flown, 20) << "from " << from.transpose();
+  EXPECT_EQ(world.agent(2).role(), Role::kExplore);
+  EXPECT_EQ(world.collisions(), 0);
+}
+
 }  // namespace
 }  // namespace simcov::agent
