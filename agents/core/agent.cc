@@ -1930,6 +1930,7 @@ geo::Vec2 Agent::HoldHorizontal(const geo::Vec2& at) const {
 
 void Agent::AddSeparation(geo::Vec3& v, double keep_m) const {
   if (keep_m < 0) keep_m = KeepDistanceM();
+  const geo::Vec2 desired = v.head<2>();
   // Look ahead: a peer on a collision course (closest approach of the
   // relative motion within kAvoidHorizonS closer than the keep distance)
   // is avoided before it is near, since two drones closing at twice the
@@ -1960,6 +1961,21 @@ void Agent::AddSeparation(geo::Vec3& v, double keep_m) const {
   v.head<2>() =
       SeparateVelocity(v.head<2>(), Xy(self_.position_m), PeerPositions(),
                        keep_m, config_.cruise_speed_mps);
+  // With keep_clear_of_seen_surfaces: what keeping clear of peers adds to
+  // the drone's own motion never takes it towards a known building or seen
+  // obstacle nearer than min_separation_m plus the margin (a push away from
+  // a peer drove an explorer into a wall).
+  if (config_.keep_clear_of_seen_surfaces) {
+    geo::Vec2 added = v.head<2>() - desired;
+    for (const geo::Vec2& toward : obstacles_.DirectionsToNear(
+             Xy(self_.position_m),
+             config_.min_separation_m + config_.separation_margin_m,
+             self_.position_m.z() - config_.min_separation_m)) {
+      const double closing = added.dot(toward);
+      if (closing > 0) added -= closing * toward;
+    }
+    v.head<2>() = desired + added;
+  }
   // Never descend onto a known roof: a drone that crossed a building
   // before its footprint was known (paths are planned in the plane, and the
   // one it is over no longer blocks it) stays min_separation_m above the

@@ -240,6 +240,37 @@ void ObstacleMap::AddPoint(const geo::Vec2& p, double radius_m) {
   ++version_;
 }
 
+std::vector<geo::Vec2> ObstacleMap::DirectionsToNear(const geo::Vec2& p,
+                                                     double radius_m,
+                                                     double above_z_m) const {
+  std::vector<geo::Vec2> out;
+  for (const auto& f : footprints_) {
+    if (f.height_m <= above_z_m || geo::PointInPolygon(f.outline, p)) continue;
+    // The nearest point of the outline.
+    double best = std::numeric_limits<double>::infinity();
+    geo::Vec2 nearest = p;
+    for (size_t i = 0; i < f.outline.size(); ++i) {
+      const geo::Vec2& a = f.outline[i];
+      const geo::Vec2& b = f.outline[(i + 1) % f.outline.size()];
+      const geo::Vec2 ab = b - a;
+      const double len2 = ab.squaredNorm();
+      const double t =
+          len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      const geo::Vec2 q = a + t * ab;
+      if ((q - p).norm() < best) {
+        best = (q - p).norm();
+        nearest = q;
+      }
+    }
+    if (best <= radius_m && best > 1e-9) out.push_back((nearest - p) / best);
+  }
+  for (const auto& q : points_) {
+    const double d = (q.p - p).norm();
+    if (d - q.radius_m <= radius_m && d > 1e-9) out.push_back((q.p - p) / d);
+  }
+  return out;
+}
+
 double ObstacleMap::NearestPointM(const geo::Vec2& p) const {
   double nearest = std::numeric_limits<double>::infinity();
   for (const auto& q : points_) nearest = std::min(nearest, (q.p - p).norm());

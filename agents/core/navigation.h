@@ -63,6 +63,13 @@ class ObstacleMap {
   std::optional<double> HeightAlong(const geo::Vec2& a, const geo::Vec2& b,
                                     double margin_m) const;
 
+  // Unit vectors from `p` towards every known footprint (its outline) and
+  // seen point (its radius) whose edge lies within `radius_m` of `p`,
+  // horizontally; footprints no taller than `above_z_m` are left out (a
+  // drone that high is over them). `p` inside a footprint gives none for
+  // it.
+  std::vector<geo::Vec2> DirectionsToNear(const geo::Vec2& p, double radius_m,
+                                          double above_z_m) const;
   // Horizontal distance from `p` to the nearest seen point (its centre,
   // not its radius), metres; infinite when no point is known.
   double NearestPointM(const geo::Vec2& p) const;

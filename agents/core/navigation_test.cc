@@ -117,6 +117,23 @@ TEST(ObstacleMapTest, MergesNearPointsAndVersionsChanges) {
   EXPECT_GE(geo::DistanceToBoundary(oct, {10, 0}), 2 - 1e-9);
 }
 
+TEST(ObstacleMapTest, DirectionsToNearFootprintsAndPoints) {
+  ObstacleMap map;
+  map.SetFootprint(1, Square({5, -10}, {15, 10}), 12);    // wall x = 5
+  map.SetFootprint(2, Square({-20, -10}, {-10, 10}), 4);  // low, to the west
+  map.AddPoint({0, 6}, 2);                                // 4 m north, r 2
+  const std::vector<geo::Vec2> near = map.DirectionsToNear({1, 0}, 5, 6);
+  ASSERT_EQ(near.size(), 2u);
+  EXPECT_NEAR((near[0] - geo::Vec2(1, 0)).norm(), 0, 1e-12);  // the wall
+  EXPECT_NEAR((near[1] - geo::Vec2(-1, 6).normalized()).norm(), 0, 1e-12);
+  // The low building counts for a drone below its roof only.
+  EXPECT_EQ(map.DirectionsToNear({-6, 0}, 5, 6).size(), 0u);
+  EXPECT_EQ(map.DirectionsToNear({-6, 0}, 5, 2).size(), 1u);
+  // Farther than the radius, or inside the footprint: none.
+  EXPECT_EQ(map.DirectionsToNear({-2, -8}, 3, 0).size(), 0u);
+  EXPECT_EQ(map.DirectionsToNear({10, -8}, 5, 0).size(), 0u);
+}
+
 TEST(SurfaceMapTest, KeepsTheHighestPointPerCellAndAnswersIn3D) {
   SurfaceMap map(1.0);
   EXPECT_EQ(map.NearestAbove({0, 0}, 0, 5),

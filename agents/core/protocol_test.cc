@@ -677,6 +677,50 @@ TEST(SeenSurfaceTest, ObserverFoundFromAboveComesDownBeforeItClosesIn) {
   EXPECT_EQ(world.collisions(), 0);
 }
 
+// With keep_clear_of_seen_surfaces: a peer close behind pushes drone 1
+// away, but not into the known building in front of it.
+TEST(SeenSurfaceTest, APeerPushesTheDroneAsideButNotIntoABuilding) {
+  for (const bool keep_clear : {false, true}) {
+    Config config = BaseConfig(Variant::kOB, 2);
+    config.keep_clear_of_seen_surfaces = keep_clear;
+    const Box block{geo::Vec2(5, -10), geo::Vec2(15, 10), 12};
+    FakeWorld world(WorldOptions{}, {block}, config, 1, 3);
+    world.SetScriptedPosition(3, {-10, -25, 6});
+    // The building is known (announced with its model).
+    ObjectAnnouncement a;
+    a.object_id = 3 * kObjectIdStride + 1;
+    a.detected_tick = 0;
+    a.center_m = {10, 0};
+    a.radius_m = 8;
+    geo::ObjectModel model;
+    model.footprint = geo::BoxFootprint({10, 0}, {10, 20}, 0);
+    model.height_m = 12;
+    model.walls = geo::WallsFromFootprint(model.footprint, model.height_m);
+    a.model = model;
+    world.Inject(3, 0, a);
+    RunTicks(world, 5);
+    world.Teleport(1, {1, 0, 6});  // 4 m from the wall x = 5
+    double nearest_wall = 1e9;
+    for (int i = 0; i < 100; ++i) {
+      if (i % 10 == 0) {  // drone 2 hovers 1.5 m behind it
+        Heartbeat h;
+        h.position_m = world.state(1).position_m - geo::Vec3(1.5, 0, 0);
+        world.SetScriptedPosition(2, h.position_m);
+        world.Inject(2, 0, h);
+      }
+      world.Step();
+      nearest_wall = std::min(nearest_wall,
+                              block.min_m.x() - world.state(1).position_m.x());
+    }
+    if (keep_clear) {
+      EXPECT_GT(nearest_wall, config.min_separation_m);
+      EXPECT_EQ(world.collisions(), 0);
+    } else {
+      EXPECT_LT(nearest_wall, config.min_separation_m);  // as it was
+    }
+  }
+}
+
 // --- Auctioneer side
 // ----------------------------------------------------------
 
