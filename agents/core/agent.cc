@@ -57,6 +57,10 @@ constexpr double kObserveDescendFirstM = 1.0;
 constexpr double kDescentCameraPitchRad = -1.25;
 // Frames pitched less than this show the corridor ahead, radians.
 constexpr double kLevelCameraRad = 0.2;
+// A heading within this of a recent level frame's axis has been seen (the
+// frame's half field of view is 30 degrees; what it showed there is
+// recorded), radians.
+constexpr double kSeenAheadRad = 0.4;
 // Horizontal speed on a heading no frame has shown yet, m/s.
 constexpr double kUnseenCreepMps = 1.0;
 
@@ -2051,7 +2055,13 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
   const geo::Vec2 wp = nav_path_.front();
   const double dist_goal = (self_.position_m - target).norm();
   MotionSetpoint& sp = out_->setpoint;
-  sp.camera_pitch_rad = pitch_rad;
+  // With keep_clear_of_seen_surfaces the camera stays level on the way (its
+  // frames show the corridor ahead) and takes the goal's pitch near it, as
+  // it takes the goal's yaw.
+  sp.camera_pitch_rad =
+      config_.keep_clear_of_seen_surfaces && dist_goal >= kCameraOnHeadingM
+          ? 0.0
+          : pitch_rad;
   if (hold_at_target && nav_path_.size() == 1 && dist_goal < 3) {
     if (dist_goal <= config_.arrive_tolerance_m) {
       sp.mode = MotionSetpoint::Mode::kPosition;  // hold the viewpoint
@@ -2138,17 +2148,17 @@ void Agent::GoTo(const geo::Vec3& target, double yaw_rad, double pitch_rad,
   if (std::abs(Wrap(self_.yaw_rad - sp.yaw_rad)) > kPi / 2) {
     v.head<2>() *= 0.3;  // turn before flying on into the unseen
   }
-  // With keep_clear_of_seen_surfaces: after a turn, creep until a frame
-  // along the new heading shows the way (as an explorer waits): a wall
-  // beside a viewpoint just given up is otherwise flown into before the
-  // next frame.
+  // With keep_clear_of_seen_surfaces: after a turn out of the last frame's
+  // view, creep until a frame shows the new heading (as an explorer
+  // waits): a wall beside a viewpoint just given up is otherwise flown into
+  // before the next frame.
   if (config_.keep_clear_of_seen_surfaces && dist_goal >= kCameraOnHeadingM) {
     const bool seen_ahead =
         last_perception_ &&
         tick_ - last_perception_->tick <= 2 * config_.perceive_period_ticks &&
         std::abs(last_perception_->camera_pitch_rad) < kLevelCameraRad &&
         std::abs(Wrap(last_perception_->camera_yaw_rad - heading)) <
-            config_.yaw_tolerance_rad;
+            kSeenAheadRad;
     const double speed = v.head<2>().norm();
     if (!seen_ahead && speed > kUnseenCreepMps) {
       v.head<2>() *= kUnseenCreepMps / speed;
