@@ -53,8 +53,9 @@ struct Config {
   // the safe distance beyond their goal; peers in the way are not
   // recorded. An observer that finds a building while high up comes down
   // before it closes in, and no push away from a peer moves a drone towards
-  // a known building or obstacle within the safe distance and margin. Off by default until it has been run over the
-  // study's grid (docs/agents.md, "Covering").
+  // a known building or obstacle within the safe distance and margin. Off by
+  // default until it has been run over the study's grid (docs/agents.md,
+  // "Covering").
   bool keep_clear_of_seen_surfaces = false;
   double load_per_item_s = 10;  // load of one pending own constellation, s
   // AD: a confirmed team gives the tail of its constellations back to be
