@@ -2,13 +2,20 @@
 // 8 drones, k = 2, AD, every service and agent in its own process, 2 cores).
 //
 //   bench_mission [--runs N] [--scenario FILE] [--drones M] [--k K]
-//                 [--variant V] [--seed S] [--max-sim-time S] [-- RUN FLAGS]
+//                 [--variant V] [--seed S] [--max-sim-time S]
+//                 [--null-agents hold|perceive] [-- RUN FLAGS]
 //
 // Runs `simcov run ... --json --no-store` (the binary next to this one) N
 // times with seeds S, S + 1, ... and prints, per run and as the median, the
 // simulated and wall time, the speed factor and the CPU time of each process
 // group with its share spent in the kernel. Flags after `--` go to
 // `simcov run` unchanged (e.g. `-- --tick 0.2`).
+//
+// --null-agents runs the same services with bench_null_agent in place of
+// simcov-agent: agents that hover and only keep the lockstep going (`hold`),
+// or also ask Perceive for every depth frame (`perceive`). No mission
+// completes then; it runs to --max-sim-time (default 300 s then). What it
+// prints is the floor of the protocol: the speed no agent logic can beat.
 #include <unistd.h>
 
 #include <algorithm>
@@ -33,7 +40,8 @@ struct Flags {
   int k = 2;
   std::string variant = "AD";
   uint64_t seed = 1;
-  double max_sim_time_s = 2400;
+  double max_sim_time_s = 0;  // 0: 2400 s, or 300 s with --null-agents
+  std::string null_agents;    // "", "hold" or "perceive"
   std::vector<std::string> run_flags;
 };
 
@@ -41,7 +49,8 @@ struct Flags {
   std::fprintf(stderr,
                "bench_mission: %s\nusage: bench_mission [--runs N] "
                "[--scenario FILE] [--drones M] [--k K] [--variant V] "
-               "[--seed S] [--max-sim-time S] [-- SIMCOV RUN FLAGS]\n",
+               "[--seed S] [--max-sim-time S] [--null-agents hold|perceive] "
+               "[-- SIMCOV RUN FLAGS]\n",
                why.c_str());
   std::exit(2);
 }
@@ -80,10 +89,18 @@ Flags Parse(int argc, char** argv) {
         Usage(absl::StrCat("--max-sim-time must be > 0 seconds, got '", value,
                            "'"));
       }
+    } else if (flag == "--null-agents") {
+      if (value != "hold" && value != "perceive") {
+        Usage(absl::StrCat("--null-agents must be hold or perceive, got '",
+                           value, "'"));
+      }
+      f.null_agents = value;
     } else {
       Usage(absl::StrCat("unknown flag ", flag));
     }
   }
+  if (f.max_sim_time_s == 0)
+    f.max_sim_time_s = f.null_agents.empty() ? 2400 : 300;
   return f;
 }
 
@@ -93,18 +110,49 @@ std::string Quote(const std::string& s) {
   return out + "'";
 }
 
-std::string SimcovBinary() {
+std::filesystem::path BinDir() {
   std::error_code ec;
   const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? "simcov" : (self.parent_path() / "simcov").string();
+  return ec ? std::filesystem::path() : self.parent_path();
+}
+
+std::string SimcovBinary() {
+  const std::filesystem::path dir = BinDir();
+  return dir.empty() ? "simcov" : (dir / "simcov").string();
+}
+
+// A directory where simcov run finds the real services and
+// bench_null_agent as simcov-agent ($SIMCOV_BIN_DIR comes first).
+std::filesystem::path NullAgentBinDir() {
+  return std::filesystem::temp_directory_path() /
+         absl::StrCat("simcov-null-agents-", getpid());
+}
+
+std::string MakeNullAgentBinDir() {
+  namespace fs = std::filesystem;
+  const fs::path dir = NullAgentBinDir();
+  fs::create_directories(dir);
+  for (const char* service : {"simcov-world", "simcov-perception",
+                              "simcov-constellation", "simcov-broker"}) {
+    fs::remove(dir / service);
+    fs::create_symlink(BinDir() / service, dir / service);
+  }
+  fs::remove(dir / "simcov-agent");
+  fs::create_symlink(BinDir() / "bench_null_agent", dir / "simcov-agent");
+  return dir.string();
 }
 
 nlohmann::json RunOnce(const Flags& f, uint64_t seed) {
-  std::string command =
-      absl::StrCat(Quote(SimcovBinary()), " run --scenario ", Quote(f.scenario),
-                   " --drones ", f.drones, " --k ", f.k, " --variant ",
-                   Quote(f.variant), " --seed ", seed, " --max-sim-time ",
-                   f.max_sim_time_s, " --json --no-store");
+  std::string command;
+  if (!f.null_agents.empty()) {
+    static const std::string bin_dir = MakeNullAgentBinDir();
+    command = absl::StrCat("SIMCOV_BIN_DIR=", Quote(bin_dir),
+                           " SIMCOV_NULL_AGENT=", f.null_agents, " ");
+  }
+  absl::StrAppend(&command, Quote(SimcovBinary()), " run --scenario ",
+                  Quote(f.scenario), " --drones ", f.drones, " --k ", f.k,
+                  " --variant ", Quote(f.variant), " --seed ", seed,
+                  " --max-sim-time ", f.max_sim_time_s, " --json --no-store");
   for (const std::string& flag : f.run_flags) {
     absl::StrAppend(&command, " ", Quote(flag));
   }
@@ -136,9 +184,12 @@ int main(int argc, char** argv) {
   const std::vector<std::string> groups = {"world", "perception", "broker",
                                            "agents", "constellation"};
   std::printf(
-      "bench_mission: %s, m = %d, k = %d, %s, %d run(s), %ld cores%s%s\n",
+      "bench_mission: %s, m = %d, k = %d, %s, %d run(s), %ld cores%s%s%s\n",
       std::filesystem::path(f.scenario).filename().c_str(), f.drones, f.k,
       f.variant.c_str(), f.runs, sysconf(_SC_NPROCESSORS_ONLN),
+      f.null_agents.empty()
+          ? ""
+          : absl::StrCat(", null agents (", f.null_agents, ")").c_str(),
       f.run_flags.empty() ? "" : ", simcov run flags: ",
       absl::StrJoin(f.run_flags, " ").c_str());
   std::printf("%4s %9s %8s %8s %9s", "seed", "mission", "wall", "speed",
@@ -166,6 +217,10 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     speed.push_back(r.at("sim_speed_factor").get<double>());
     per_sim_s.push_back(cpu.at("ms_per_sim_s").get<double>());
+  }
+  if (!f.null_agents.empty()) {
+    std::error_code ec;
+    std::filesystem::remove_all(NullAgentBinDir(), ec);
   }
   const double median_speed = Median(speed);
   std::printf(

@@ -2,6 +2,7 @@
 // frame at the default resolution, and lockstep ticks per second with 8 and
 // 64 scripted drones, with and without depth frames.
 #include <benchmark/benchmark.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -122,4 +123,13 @@ BENCHMARK(BM_Ticks)
 }  // namespace
 }  // namespace simcov::world
 
-BENCHMARK_MAIN();
+// The scripted drones touch each other and the buildings; the world's log
+// line for each contact would drown the figures.
+int main(int argc, char** argv) {
+  spdlog::set_level(spdlog::level::warn);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
