@@ -456,5 +456,71 @@ TEST(ProgressBar, ShowsCountsAndEta) {
   EXPECT_EQ(FormatDuration(59.6), "1m 00s");
 }
 
+// Only what CheckKeepClear reads: one study's newest mission.
+class OneStudyStore final : public storage::Store {
+ public:
+  OneStudyStore(std::string study, std::string config_json)
+      : study_(std::move(study)), config_json_(std::move(config_json)) {}
+  absl::Status Migrate() override { return absl::OkStatus(); }
+  absl::StatusOr<storage::SaveResult> SaveMission(
+      const MissionRecord&) override {
+    return absl::UnimplementedError("SaveMission");
+  }
+  absl::StatusOr<MissionRecord> GetMission(int64_t id) override {
+    if (id != 7) return absl::NotFoundError(absl::StrCat("mission ", id));
+    MissionRecord record;
+    record.config_json = config_json_;
+    return record;
+  }
+  absl::StatusOr<storage::MissionPage> ListMissions(
+      const storage::MissionFilter& filter) override {
+    storage::MissionPage page;
+    if (filter.study == study_) {
+      page.total = 1;
+      page.missions.push_back(storage::MissionSummary{});
+      page.missions.back().id = 7;
+    }
+    return page;
+  }
+  absl::StatusOr<std::vector<storage::StudyInfo>> ListStudies() override {
+    return absl::UnimplementedError("ListStudies");
+  }
+  absl::StatusOr<storage::StudySummary> SummariseStudy(
+      const std::string&) override {
+    return absl::UnimplementedError("SummariseStudy");
+  }
+  absl::StatusOr<bool> HasRun(const std::string&, const RunKey&) override {
+    return absl::UnimplementedError("HasRun");
+  }
+
+ private:
+  std::string study_, config_json_;
+};
+
+TEST(CheckKeepClear, AStudyIsResumedOnlyWithTheOptionItRanWith) {
+  OneStudyStore on("s-on", R"({"keep_clear_of_seen_surfaces": true})");
+  EXPECT_TRUE(CheckKeepClear(on, "s-on", true).ok());
+  const absl::Status flipped = CheckKeepClear(on, "s-on", false);
+  EXPECT_TRUE(absl::IsFailedPrecondition(flipped)) << flipped;
+  EXPECT_TRUE(absl::StrContains(flipped.message(),
+                                "keep_clear_of_seen_surfaces = true"))
+      << flipped;
+  EXPECT_TRUE(
+      absl::StrContains(flipped.message(), "--keep-clear-of-seen-surfaces"))
+      << flipped;
+  // An empty study takes either.
+  EXPECT_TRUE(CheckKeepClear(on, "other", false).ok());
+  EXPECT_TRUE(CheckKeepClear(on, "other", true).ok());
+
+  // Missions stored before the option existed ran without it.
+  OneStudyStore old("s-old", R"({"drones": 4})");
+  EXPECT_TRUE(CheckKeepClear(old, "s-old", false).ok());
+  const absl::Status resumed_on = CheckKeepClear(old, "s-old", true);
+  EXPECT_TRUE(absl::IsFailedPrecondition(resumed_on)) << resumed_on;
+  EXPECT_TRUE(absl::StrContains(resumed_on.message(),
+                                "--no-keep-clear-of-seen-surfaces"))
+      << resumed_on;
+}
+
 }  // namespace
 }  // namespace simcov::study
