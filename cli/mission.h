@@ -35,8 +35,8 @@ struct MissionOptions {
   // (world truth, 0.5 m cells) was captured, (0, 1].
   double covered_fraction = 0.99;
   // The agents' option of that name (docs/agents.md, "Keeping clear of
-  // what a drone sees"); on unless asked otherwise.
-  bool keep_clear_of_seen_surfaces = true;
+  // surfaces seen on the way").
+  bool keep_clear_of_seen_surfaces = false;
   // "covered": all objects covered (Sec. 5.1, the paper's experiments);
   // "explored": the area explored and every object covered (Sec. 3).
   std::string end = "covered";

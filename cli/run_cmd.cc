@@ -112,7 +112,7 @@ void AddRunCommand(CLI::App& app) {
       "--keep-clear-of-seen-surfaces,!--no-keep-clear-of-seen-surfaces",
       m.keep_clear_of_seen_surfaces,
       "agents keep the safe distance from surfaces they see on the way "
-      "(default; --no-... turns it off)");
+      "(fewer collisions in scenario B, slower in scenario A)");
   run->add_option("--end", m.end,
                   "covered (all objects covered) or explored (and the area "
                   "explored)")

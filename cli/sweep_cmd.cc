@@ -252,8 +252,7 @@ void AddSweepCommand(CLI::App& app) {
   sweep->add_flag(
       "--keep-clear-of-seen-surfaces,!--no-keep-clear-of-seen-surfaces",
       flags->keep_clear_of_seen_surfaces,
-      "every mission with the agents' option of that name (default; "
-      "--no-... turns it off)");
+      "every mission with the agents' option of that name");
   sweep->add_option("--db", flags->db,
                     "PostgreSQL conninfo or URL (default: $SIMCOV_DB, else "
                     "the embedded cluster)");

@@ -105,9 +105,8 @@ INSTANTIATE_TEST_SUITE_P(ScenarioB, Mission,
                          CaseName);
 
 // Scenario B at k = 3 (m = 6, AD), with the agents keeping clear of surfaces
-// they see on the way (simcov run's default, named here because the case
-// depends on it): without it a block-1 viewpoint planned before block-6 was
-// known lies at block-6's wall and a member flies into it.
+// they see on the way: without it a block-1 viewpoint planned before
+// block-6 was known lies at block-6's wall and a member flies into it.
 INSTANTIATE_TEST_SUITE_P(ScenarioBKeepClear, Mission,
                          ::testing::Values(Case{"b", 6, 3, "AD",
                                                 "--keep-clear-of-seen-surfaces",
