@@ -250,4 +250,9 @@ int64_t MissionHost::generation() const {
   return generation_;
 }
 
+int64_t MissionHost::published_tick() const {
+  std::unique_lock<std::mutex> lock(mu_);
+  return published_tick_;
+}
+
 }  // namespace simcov::world

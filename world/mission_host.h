@@ -88,6 +88,8 @@ class MissionHost {
   bool running() const;
   double wall_time_s() const;
   int64_t generation() const;
+  // The last tick whose observations went out (-1 before the first).
+  int64_t published_tick() const;
 
  private:
   bool ReadyLocked() const;

@@ -13,6 +13,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <thread>
 #include <type_traits>
@@ -120,6 +121,93 @@ class CallWorker {
   std::thread thread_;  // last: starts once the rest is initialised
 };
 
+// The drone's Perception.Subscribe stream: the result of every frame the
+// drone's camera renders arrives pushed, without a call per frame. It is
+// read on the agent's own thread when a result is due (results come in tick
+// order), so that no second thread waits on gRPC: two threads blocked in
+// reads of one process hand every incoming message over between them.
+class Subscription {
+ public:
+  // Opens the stream and waits up to `timeout` for its first message.
+  // nullptr when perception does not confirm it (the caller then asks
+  // Perceive for each frame).
+  static std::unique_ptr<Subscription> Open(v1::Perception::Stub* stub,
+                                            DroneId id, uint32_t max_points,
+                                            std::chrono::milliseconds timeout) {
+    std::unique_ptr<Subscription> s(new Subscription());
+    v1::SubscribeRequest request;
+    request.set_drone_id(id);
+    request.set_max_points_per_detection(max_points);
+    s->reader_ = stub->Subscribe(&s->context_, request);
+    // A watchdog: a stream still unconfirmed after `timeout` is cancelled,
+    // which ends the read below.
+    std::mutex mu;
+    std::condition_variable done;
+    bool answered = false;
+    std::thread watchdog([&] {
+      std::unique_lock<std::mutex> lock(mu);
+      if (!done.wait_for(lock, timeout, [&] { return answered; })) {
+        s->context_.TryCancel();
+      }
+    });
+    v1::PerceiveReply first;
+    const bool confirmed = s->reader_->Read(&first) && first.subscribed();
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      answered = true;
+    }
+    done.notify_all();
+    watchdog.join();
+    if (!confirmed) {
+      spdlog::warn(
+          "drone {}: perception did not confirm the subscription to its "
+          "frames; asking Perceive for each frame",
+          id);
+      return nullptr;  // the destructor ends the stream
+    }
+    return s;
+  }
+
+  ~Subscription() {
+    context_.TryCancel();
+    v1::PerceiveReply rest;
+    while (reader_->Read(&rest)) {
+    }
+    reader_->Finish();
+  }
+
+  // The result of the frame rendered at `tick`, reading (and waiting) up to
+  // it; nullopt when the stream ended or went past `tick` without it.
+  std::optional<v1::PerceiveReply> Take(uint64_t tick) {
+    while (true) {
+      if (!ahead_) {
+        v1::PerceiveReply reply;
+        if (ended_ || !reader_->Read(&reply)) {
+          ended_ = true;
+          return std::nullopt;
+        }
+        ahead_ = std::move(reply);
+      }
+      if (ahead_->tick() > tick) return std::nullopt;  // kept for later
+      const bool wanted = ahead_->tick() == tick;
+      v1::PerceiveReply reply = std::move(*ahead_);
+      ahead_.reset();
+      if (wanted) return reply;
+      // An earlier frame the drone did not ask about.
+    }
+  }
+
+  bool ended() const { return ended_; }
+
+ private:
+  Subscription() = default;
+
+  grpc::ClientContext context_;
+  std::unique_ptr<grpc::ClientReader<v1::PerceiveReply>> reader_;
+  std::optional<v1::PerceiveReply> ahead_;  // read, of a later tick
+  bool ended_ = false;
+};
+
 // What the run records for the report.
 struct Timeline {
   struct Interval {
@@ -166,6 +254,11 @@ class Runner {
   void WriteReport(double end_s, const std::string& end_reason);
 
   PerceptionResult CallPerceive(int64_t tick);
+  // The subscription's result of the frame at `tick`; Perceive when the
+  // subscription is lost (from then on for every frame).
+  PerceptionResult TakePerceived(int64_t tick);
+  PerceptionResult FromReply(const v1::PerceiveReply& reply,
+                             int64_t tick) const;
   AbstractResult CallAbstract(const AbstractRequest& request);
   ComputeResult CallCompute(const ComputeRequest& request);
 
@@ -190,11 +283,17 @@ class Runner {
   std::set<RequestId> partial_computes_;  // plans of some walls only
   Timeline timeline_;
   int64_t envelopes_rejected_ = 0;
-  // Declared after the stubs, so it is destroyed (its thread joined) first.
+  // Declared after the stubs, so they are destroyed (their threads joined)
+  // first.
   CallWorker perceive_worker_;
+  std::unique_ptr<Subscription> subscription_;
 };
 
 absl::Status Runner::OpenStreams() {
+  // Before joining the world: every frame from the first on is covered.
+  subscription_ =
+      Subscription::Open(perception_.get(), options_.config.id,
+                         kPointsPerDetection, Clock(options_.rpc_timeout_ms));
   drive_ = world_->Drive(&drive_context_);
   v1::DriveCommand join;
   join.set_drone_id(options_.config.id);
@@ -224,6 +323,39 @@ PerceptionResult Runner::CallPerceive(int64_t tick) {
                  tick, status.error_message());
     return out;
   }
+  return FromReply(reply, tick);
+}
+
+PerceptionResult Runner::TakePerceived(int64_t tick) {
+  std::optional<v1::PerceiveReply> reply =
+      subscription_ ? subscription_->Take(static_cast<uint64_t>(tick))
+                    : std::nullopt;
+  if (!reply) {
+    if (subscription_ && subscription_->ended()) {
+      spdlog::warn(
+          "drone {}: the subscription to its frames ended at tick {}; asking "
+          "Perceive for each frame",
+          options_.config.id, tick);
+      subscription_.reset();
+    }
+    return CallPerceive(tick);
+  }
+  if (reply->error_code() != 0) {
+    spdlog::warn("drone {}: perceiving the frame of tick {} failed: {}",
+                 options_.config.id, tick, reply->error_message());
+    PerceptionResult out;
+    out.tick = tick;
+    out.free_distance_ahead_m = std::numeric_limits<double>::infinity();
+    return out;
+  }
+  return FromReply(*reply, tick);
+}
+
+PerceptionResult Runner::FromReply(const v1::PerceiveReply& reply,
+                                   int64_t tick) const {
+  PerceptionResult out;
+  out.tick = tick;
+  out.free_distance_ahead_m = std::numeric_limits<double>::infinity();
   out.camera_position_m = FromProto(reply.camera_pose().position());
   out.camera_yaw_rad = reply.camera_pose().yaw();
   out.camera_pitch_rad = reply.camera_pose().pitch();
@@ -491,7 +623,12 @@ void Runner::Dispatch(const TickOutput& out, int64_t tick) {
     return std::max<int64_t>(
         1, static_cast<int64_t>(std::ceil(s / tick_s_ - 1e-9)));
   };
-  if (out.perceive) {
+  if (out.perceive && subscription_) {
+    // Taken (waited for) on this thread when it is due.
+    perceptions_.push_back(
+        {tick + 1, std::async(std::launch::deferred,
+                              [this, tick] { return TakePerceived(tick); })});
+  } else if (out.perceive) {
     perceptions_.push_back({tick + 1, perceive_worker_.Submit([this, tick] {
                               return CallPerceive(tick);
                             })});

@@ -4,24 +4,22 @@
 // simcov-agent. It speaks the agent's protocol exactly as the real runner
 // does, per tick: read the Observation, write an empty `Up` (position
 // only), write a hold command, read the `Down`. With
-// SIMCOV_NULL_AGENT=perceive it also asks Perceive for every new depth frame
-// on a worker thread and waits for the result at the next tick, as the real
-// agent does. What simcov run then measures is what the world, the broker,
-// perception and the messages cost when the agents do nothing else.
+// SIMCOV_NULL_AGENT=perceive it also subscribes to the results of its
+// frames (Perception.Subscribe) and reads each one at the tick after its
+// frame, as the real agent does. What simcov run then measures is what the
+// world, the broker, perception and the messages cost when the agents do
+// nothing else.
 //
 // Flags: those simcov run passes to simcov-agent; it reads --id, --world,
 // --broker, --perception and --report, and ignores the rest.
 #include <grpcpp/grpcpp.h>
 
-#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
-#include <mutex>
 #include <string>
-#include <thread>
 
 #include "absl/strings/numbers.h"
 #include "services/common/client.h"
@@ -45,67 +43,6 @@ void WriteReport(const std::string& path, uint32_t id, double end_s) {
   out << "{\"drone\": " << id << ", \"end_s\": " << end_s
       << ", \"role_intervals\": [], \"objects\": []}\n";
 }
-
-// Runs one Perceive at a time on a long-lived thread, as the real agent's
-// worker does (a thread per call would cost more than the call).
-class PerceiveWorker {
- public:
-  PerceiveWorker(v1::Perception::Stub* stub, uint32_t id)
-      : stub_(stub), id_(id), thread_([this] { Loop(); }) {}
-  ~PerceiveWorker() {
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      stopping_ = true;
-    }
-    wake_.notify_all();
-    thread_.join();
-  }
-  void Submit(uint64_t tick) {
-    std::lock_guard<std::mutex> lock(mu_);
-    tick_ = tick;
-    busy_ = true;
-    wake_.notify_all();
-  }
-  void Wait() {
-    std::unique_lock<std::mutex> lock(mu_);
-    wake_.wait(lock, [this] { return !busy_; });
-  }
-
- private:
-  void Loop() {
-    std::unique_lock<std::mutex> lock(mu_);
-    while (true) {
-      wake_.wait(lock, [this] { return stopping_ || busy_; });
-      if (stopping_) return;
-      const uint64_t tick = tick_;
-      lock.unlock();
-      v1::PerceiveRequest request;
-      request.set_drone_id(id_);
-      request.set_tick(tick);
-      request.set_max_points_per_detection(64);
-      v1::PerceiveReply reply;
-      grpc::ClientContext context;
-      grpc::Status status = stub_->Perceive(&context, request, &reply);
-      if (!status.ok()) {
-        std::fprintf(stderr, "null agent %u: Perceive(tick %lu): %s\n", id_,
-                     static_cast<unsigned long>(tick),
-                     status.error_message().c_str());
-      }
-      lock.lock();
-      busy_ = false;
-      wake_.notify_all();
-    }
-  }
-
-  v1::Perception::Stub* stub_;
-  uint32_t id_;
-  std::mutex mu_;
-  std::condition_variable wake_;
-  uint64_t tick_ = 0;
-  bool busy_ = false;
-  bool stopping_ = false;
-  std::thread thread_;  // last: starts once the rest is initialised
-};
 
 }  // namespace
 
@@ -136,21 +73,36 @@ int main(int argc, char** argv) {
   auto perception =
       v1::Perception::NewStub(simcov::rpc::MakeChannel(flags["--perception"]));
 
-  grpc::ClientContext drive_context, broker_context;
+  grpc::ClientContext drive_context, broker_context, perception_context;
+  std::unique_ptr<grpc::ClientReader<v1::PerceiveReply>> results;
+  if (perceive) {
+    v1::SubscribeRequest request;
+    request.set_drone_id(id);
+    request.set_max_points_per_detection(64);
+    results = perception->Subscribe(&perception_context, request);
+    v1::PerceiveReply first;
+    if (!results->Read(&first) || !first.subscribed()) {
+      return Fail("perception did not confirm the subscription");
+    }
+  }
   auto drive = world->Drive(&drive_context);
   v1::DriveCommand join;
   join.set_drone_id(id);
   if (!drive->Write(join)) return Fail("world Drive stream closed at join");
   auto peers = broker->Connect(&broker_context);
 
-  PerceiveWorker worker(perception.get(), id);
+  bool result_due = false;  // a frame was rendered at the last tick
   bool first = true;
   double end_s = 0;
   while (true) {
     v1::Observation obs;
     if (!drive->Read(&obs)) break;
     end_s = obs.sim_time_s();
-    worker.Wait();  // the last frame's Perceive is due at this tick
+    if (result_due) {  // the last frame's result is due at this tick
+      v1::PerceiveReply reply;
+      if (!results->Read(&reply)) return Fail("perception stream closed");
+      result_due = false;
+    }
     if (obs.mission_over() || obs.state().status() == v1::DRONE_STATUS_FAILED) {
       v1::Up up;
       if (first) up.mutable_hello()->set_drone_id(id);
@@ -161,9 +113,16 @@ int main(int argc, char** argv) {
       peers->Finish();
       drive->WritesDone();
       drive->Finish();
+      if (results) {
+        perception_context.TryCancel();
+        v1::PerceiveReply rest;
+        while (results->Read(&rest)) {
+        }
+        results->Finish();
+      }
       break;
     }
-    if (perceive && obs.frame_ready()) worker.Submit(obs.tick());
+    result_due = perceive && obs.frame_ready();
     v1::Up up;
     if (first) up.mutable_hello()->set_drone_id(id);
     up.set_tick(static_cast<int64_t>(obs.tick()));

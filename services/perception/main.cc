@@ -62,5 +62,16 @@ int main(int argc, char** argv) {
       simcov::rpc::MakeChannel(world_address),
       std::chrono::milliseconds(config.world_timeout_ms));
   simcov::perception::PerceptionServiceImpl service(config, frames);
-  return simcov::rpc::RunServer(server_options, {&service});
+  // Every frame the world renders, for Subscribe.
+  simcov::perception::WorldFrameFeed feed(
+      simcov::rpc::MakeChannel(world_address),
+      [&service](bool open) { service.OnFeedState(open); },
+      [&service](const simcov::v1::DepthFrame& frame) {
+        service.OnFrame(frame);
+      });
+  service.SetFrameDemand([&feed](bool wanted) { feed.SetWanted(wanted); });
+  return simcov::rpc::RunServer(server_options, {&service}, [&] {
+    feed.Stop();
+    service.Shutdown();
+  });
 }

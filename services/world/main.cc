@@ -74,6 +74,8 @@ int main(int argc, char** argv) {
   }
   simcov::world::rpc::WorldDriveImpl drive(&host);
   simcov::world::rpc::WorldAdminImpl admin(&host, config);
-  return simcov::rpc::RunServer(options, {&drive, &admin},
-                                [&host] { host.Shutdown(); });
+  return simcov::rpc::RunServer(options, {&drive, &admin}, [&host, &drive] {
+    host.Shutdown();
+    drive.Shutdown();
+  });
 }

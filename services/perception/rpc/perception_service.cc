@@ -1,6 +1,11 @@
 #include "services/perception/rpc/perception_service.h"
 
+#include <algorithm>
+#include <utility>
+#include <vector>
+
 #include "absl/strings/str_cat.h"
+#include "services/common/queued_writer.h"
 #include "services/common/status.h"
 #include "services/perception/core/abstraction.h"
 #include "services/perception/core/detection.h"
@@ -19,9 +24,103 @@ std::vector<Vec3> PointsFromProto(
 
 }  // namespace
 
+// One agent's Subscribe stream, fed by OnFrame. Registered under the
+// service's lock.
+class PerceptionServiceImpl::Subscriber final
+    : public rpc::QueuedWriter<v1::PerceiveReply> {
+ public:
+  Subscriber(PerceptionServiceImpl* service,
+             const v1::SubscribeRequest& request)
+      : service_(service),
+        drone_(request.drone_id()),
+        max_points_(request.max_points_per_detection()) {
+    grpc::Status refused;
+    bool start = false;
+    if (drone_ == 0) {
+      refused = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                             "drone_id must be >= 1, got 0");
+    } else if (max_points_ > static_cast<uint32_t>(
+                                 service_->config_.max_points_per_detection)) {
+      refused =
+          grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                       absl::StrCat("max_points_per_detection must be <= ",
+                                    service_->config_.max_points_per_detection,
+                                    ", got ", max_points_));
+    } else {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      if (service_->shutting_down_) {
+        refused = grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                               "perception is shutting down");
+      } else {
+        // Told under the lock, so that demands reach the feed in order.
+        if (service_->subscribers_.empty() && service_->demand_) {
+          service_->demand_(true);
+        }
+        service_->subscribers_.emplace(drone_, this);
+        if (service_->feed_open_) start = Confirm();
+      }
+    }
+    if (!refused.ok()) {
+      Finish(refused);
+    } else if (start) {
+      StartNext();
+    }
+  }
+
+  // Queues the first message; true when the caller must StartNext().
+  // REQUIRES the service's lock.
+  bool Confirm() {
+    confirmed_ = true;
+    auto first = std::make_shared<v1::PerceiveReply>();
+    first->set_drone_id(drone_);
+    first->set_subscribed(true);
+    return Queue({std::move(first)});
+  }
+  bool confirmed() const { return confirmed_; }
+  uint32_t max_points() const { return max_points_; }
+
+  void OnDone() override {
+    {
+      std::lock_guard<std::mutex> lock(service_->mu_);
+      auto [begin, end] = service_->subscribers_.equal_range(drone_);
+      for (auto it = begin; it != end; ++it) {
+        if (it->second == this) {
+          service_->subscribers_.erase(it);
+          // The last one closes the feed: whoever subscribes next waits for
+          // it to open again, and is not ended when this stream's end is
+          // reported.
+          if (service_->subscribers_.empty() && service_->demand_) {
+            service_->feed_open_ = false;
+            service_->demand_(false);
+          }
+          break;
+        }
+      }
+    }
+    delete this;
+  }
+
+ private:
+  PerceptionServiceImpl* service_;
+  const uint32_t drone_;
+  const uint32_t max_points_;
+  bool confirmed_ = false;  // under the service's lock
+};
+
 PerceptionServiceImpl::PerceptionServiceImpl(
     Config config, std::shared_ptr<FrameSource> frames)
-    : config_(std::move(config)), frames_(std::move(frames)) {}
+    : config_(std::move(config)),
+      frames_(std::move(frames)),
+      odd_thread_([this] { ServeOddDrones(); }) {}
+
+PerceptionServiceImpl::~PerceptionServiceImpl() {
+  {
+    std::lock_guard<std::mutex> lock(odd_mu_);
+    odd_stopping_ = true;
+  }
+  odd_wake_.notify_all();
+  odd_thread_.join();
+}
 
 grpc::Status PerceptionServiceImpl::Perceive(grpc::ServerContext*,
                                              const v1::PerceiveRequest* request,
@@ -33,6 +132,120 @@ grpc::Status PerceptionServiceImpl::Abstract(grpc::ServerContext*,
                                              const v1::AbstractRequest* request,
                                              v1::AbstractReply* reply) {
   return rpc::Guard("Abstract", [&] { return DoAbstract(*request, reply); });
+}
+
+grpc::ServerWriteReactor<v1::PerceiveReply>* PerceptionServiceImpl::Subscribe(
+    grpc::CallbackServerContext*, const v1::SubscribeRequest* request) {
+  return new Subscriber(this, *request);
+}
+
+void PerceptionServiceImpl::OnFeedState(bool open) {
+  std::vector<Subscriber*> start, finish;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    feed_open_ = open;
+    for (auto& [drone, s] : subscribers_) {
+      if (open && !s->confirmed()) {
+        if (s->Confirm()) start.push_back(s);
+      } else if (!open && s->confirmed() &&
+                 s->End(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                     "perception lost the world's frames"))) {
+        finish.push_back(s);
+      }
+    }
+  }
+  for (Subscriber* s : start) s->StartNext();
+  for (Subscriber* s : finish) s->FinishNow();
+}
+
+void PerceptionServiceImpl::OnFrame(const v1::DepthFrame& proto) {
+  if (proto.drone_id() % 2 == 0) {
+    Serve(proto);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(odd_mu_);
+    odd_frames_.push_back(proto);
+  }
+  odd_wake_.notify_one();
+}
+
+void PerceptionServiceImpl::ServeOddDrones() {
+  std::unique_lock<std::mutex> lock(odd_mu_);
+  while (true) {
+    odd_wake_.wait(lock,
+                   [this] { return odd_stopping_ || !odd_frames_.empty(); });
+    if (odd_stopping_) return;
+    const v1::DepthFrame frame = std::move(odd_frames_.front());
+    odd_frames_.pop_front();
+    lock.unlock();
+    Serve(frame);
+    lock.lock();
+  }
+}
+
+void PerceptionServiceImpl::Serve(const v1::DepthFrame& proto) {
+  // Who wants it, taken under the lock; perceived without it (the two
+  // threads in parallel); queued under it again, on those still there.
+  std::vector<std::pair<Subscriber*, uint32_t>> wanted;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto [begin, end] = subscribers_.equal_range(proto.drone_id());
+    for (auto it = begin; it != end; ++it) {
+      if (it->second->confirmed()) {
+        wanted.emplace_back(it->second, it->second->max_points());
+      }
+    }
+  }
+  if (wanted.empty()) return;
+  const absl::StatusOr<DepthFrame> frame = FrameFromProto(proto);
+  std::map<uint32_t, std::shared_ptr<const v1::PerceiveReply>> by_points;
+  for (const auto& [subscriber, points] : wanted) {
+    std::shared_ptr<const v1::PerceiveReply>& reply = by_points[points];
+    if (reply) continue;
+    auto out = std::make_shared<v1::PerceiveReply>();
+    absl::StatusOr<DetectionResult> result =
+        frame.ok() ? Detect(*frame, config_.detection, static_cast<int>(points))
+                   : absl::StatusOr<DetectionResult>(frame.status());
+    if (result.ok()) {
+      ToProto(*result, *frame, out.get());
+    } else {
+      out->set_drone_id(proto.drone_id());
+      out->set_tick(proto.tick());
+      out->set_error_code(static_cast<int32_t>(result.status().code()));
+      out->set_error_message(std::string(result.status().message()));
+    }
+    reply = std::move(out);
+  }
+  std::vector<Subscriber*> start;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto [begin, end] = subscribers_.equal_range(proto.drone_id());
+    for (const auto& [subscriber, points] : wanted) {
+      const bool still_there = std::any_of(
+          begin, end,
+          [s = subscriber](const auto& entry) { return entry.second == s; });
+      if (still_there && subscriber->Queue({by_points[points]})) {
+        start.push_back(subscriber);
+      }
+    }
+  }
+  for (Subscriber* s : start) s->StartNext();
+}
+
+void PerceptionServiceImpl::Shutdown() {
+  std::vector<Subscriber*> finish;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    shutting_down_ = true;
+    for (auto& [drone, s] : subscribers_) {
+      if (s->End(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                              "perception is shutting down"))) {
+        finish.push_back(s);
+      }
+    }
+  }
+  for (Subscriber* s : finish) s->FinishNow();
 }
 
 absl::Status PerceptionServiceImpl::DoPerceive(

@@ -7,6 +7,7 @@
 
 #include <map>
 #include <mutex>
+#include <thread>
 
 #include "services/common/client.h"
 #include "services/perception/core/testing/synthetic_scene.h"
@@ -80,6 +81,7 @@ class PerceptionServiceTest : public ::testing::Test {
     stub_ = v1::Perception::NewStub(rpc::MakeChannel(address));
   }
   void TearDown() override {
+    service_->Shutdown();  // ends Subscribe streams a test left open
     server_->Shutdown();
     world_server_->Shutdown();
   }
@@ -164,6 +166,94 @@ TEST_F(PerceptionServiceTest, PerceiveFetchesTheFrameFromTheWorld) {
   ASSERT_TRUE(Perceive(request, &reply).ok());
   EXPECT_EQ(reply.tick(), 9u);
   EXPECT_EQ(reply.detections_size(), 0);
+}
+
+TEST_F(PerceptionServiceTest, SubscribePushesWhatPerceiveGivesForEachFrame) {
+  auto subscribe = [&](grpc::ClientContext* context, uint32_t drone,
+                       uint32_t points) {
+    rpc::SetDeadline(*context, std::chrono::seconds(10));
+    v1::SubscribeRequest request;
+    request.set_drone_id(drone);
+    request.set_max_points_per_detection(points);
+    return stub_->Subscribe(context, request);
+  };
+  grpc::ClientContext c2, c3;
+  auto drone2 = subscribe(&c2, 2, 50);
+  // The first message comes once the feed follows the world's frames.
+  std::thread open([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    service_->OnFeedState(true);
+  });
+  v1::PerceiveReply reply;
+  ASSERT_TRUE(drone2->Read(&reply));
+  open.join();
+  EXPECT_TRUE(reply.subscribed());
+  EXPECT_EQ(reply.drone_id(), 2u);
+  auto drone3 = subscribe(&c3, 3, 0);
+  ASSERT_TRUE(drone3->Read(&reply));  // confirmed at once now
+  EXPECT_TRUE(reply.subscribed());
+
+  const testing::Scene scene{
+      {{geo::BoxFootprint({20, 0}, {4, 6}, 0), 10},
+       {geo::BoxFootprint({12, 8}, {2, 2}, 0), 4, PixelClass::kObstacle}}};
+  DepthFrame frame = testing::Render(scene, {Vec3(0, 0, 2), 0, 0}, {});
+  frame.drone_id = 2;
+  frame.tick = 7;
+  world_.Add(2, 7, frame);
+  service_->OnFrame(FrameToProto(frame));
+  frame.drone_id = 1;  // nobody subscribed to drone 1
+  service_->OnFrame(FrameToProto(frame));
+  frame.drone_id = 3;
+  frame.tick = 8;
+  service_->OnFrame(FrameToProto(frame));
+
+  v1::PerceiveRequest request;
+  request.set_drone_id(2);
+  request.set_tick(7);
+  request.set_max_points_per_detection(50);
+  v1::PerceiveReply perceived;
+  ASSERT_TRUE(Perceive(request, &perceived).ok());
+  ASSERT_TRUE(drone2->Read(&reply));
+  EXPECT_FALSE(reply.subscribed());
+  EXPECT_EQ(reply.detections_size(), 2);
+  EXPECT_EQ(reply.SerializeAsString(), perceived.SerializeAsString());
+  ASSERT_TRUE(drone3->Read(&reply));
+  EXPECT_EQ(reply.drone_id(), 3u);
+  EXPECT_EQ(reply.tick(), 8u);
+  EXPECT_EQ(reply.detections(1).points_size(), 0);  // it asked for none
+
+  // A frame that cannot be perceived gives an error reply, not the end.
+  v1::DepthFrame broken = FrameToProto(frame);
+  broken.set_tick(9);
+  broken.mutable_depth_m()->RemoveLast();
+  service_->OnFrame(broken);
+  ASSERT_TRUE(drone3->Read(&reply));
+  EXPECT_EQ(reply.tick(), 9u);
+  EXPECT_EQ(reply.error_code(),
+            static_cast<int>(absl::StatusCode::kInvalidArgument));
+  EXPECT_FALSE(reply.error_message().empty());
+
+  // Frames may have been missed once the feed breaks: the streams end.
+  service_->OnFeedState(false);
+  EXPECT_FALSE(drone2->Read(&reply));
+  EXPECT_EQ(drone2->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_FALSE(drone3->Read(&reply));
+  EXPECT_EQ(drone3->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
+
+  // Bad requests.
+  grpc::ClientContext c0, cp;
+  auto zero = subscribe(&c0, 0, 0);
+  EXPECT_FALSE(zero->Read(&reply));
+  grpc::Status status = zero->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(), "drone_id must be >= 1, got 0");
+  auto many = subscribe(&cp, 1, 1u << 20);
+  EXPECT_FALSE(many->Read(&reply));
+  status = many->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("max_points_per_detection"),
+            std::string::npos)
+      << status.error_message();
 }
 
 TEST_F(PerceptionServiceTest,

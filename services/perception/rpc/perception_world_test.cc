@@ -88,6 +88,18 @@ class PerceptionWorldTest : public ::testing::Test {
   }
   void TearDown() override { supervisor_.StopAll(); }
 
+  // Drone 1 joins on `stream`, and the mission starts.
+  void JoinAndStart(
+      grpc::ClientReaderWriter<v1::DriveCommand, v1::Observation>* stream) {
+    v1::DriveCommand join;
+    join.set_drone_id(1);
+    ASSERT_TRUE(stream->Write(join));
+    grpc::ClientContext context;
+    rpc::SetDeadline(context, std::chrono::seconds(10));
+    v1::StartResponse started;
+    ASSERT_TRUE(admin_->Start(&context, v1::StartRequest(), &started).ok());
+  }
+
   rpc::Supervisor supervisor_;
   std::unique_ptr<v1::WorldDrive::Stub> drive_;
   std::unique_ptr<v1::WorldAdmin::Stub> admin_;
@@ -143,15 +155,7 @@ void PerceptionWorldTest::Observe(const std::string& scenario, double noise_m,
 
   grpc::ClientContext drive_context;
   auto stream = drive_->Drive(&drive_context);
-  v1::DriveCommand join;
-  join.set_drone_id(1);
-  ASSERT_TRUE(stream->Write(join));
-  {
-    grpc::ClientContext context;
-    rpc::SetDeadline(context, std::chrono::seconds(10));
-    v1::StartResponse started;
-    ASSERT_TRUE(admin_->Start(&context, v1::StartRequest(), &started).ok());
-  }
+  ASSERT_NO_FATAL_FAILURE(JoinAndStart(stream.get()));
 
   int object = 0;
   Observation current;
@@ -369,6 +373,86 @@ TEST_F(PerceptionWorldTest, SwayingTowerAndPentagonHallMatchTruth) {
       EXPECT_LT(r.sway_m, 0.05) << r.id;
     }
   }
+}
+
+// Subscribe through the real processes: perception follows the world's
+// frames, and what it pushes for each frame of a flying drone is what
+// Perceive gives for it.
+TEST_F(PerceptionWorldTest, SubscribePushesWhatPerceiveGives) {
+  v1::LoadScenarioRequest load;
+  load.set_path(std::string(SIMCOV_SOURCE_DIR) + "/scenarios/a.yaml");
+  load.set_drone_count(1);
+  load.set_seed(1);
+  load.mutable_config()->set_mission_end(v1::MISSION_END_TIME_LIMIT_ONLY);
+  load.mutable_config()->set_max_sim_time_s(20);
+  {
+    v1::ScenarioSummary summary;
+    grpc::ClientContext context;
+    rpc::SetDeadline(context, std::chrono::seconds(10));
+    ASSERT_TRUE(admin_->LoadScenario(&context, load, &summary).ok());
+  }
+  grpc::ClientContext subscribe_context;
+  rpc::SetDeadline(subscribe_context, std::chrono::seconds(60));
+  v1::SubscribeRequest subscribe;
+  subscribe.set_drone_id(1);
+  subscribe.set_max_points_per_detection(64);
+  auto pushed = perception_->Subscribe(&subscribe_context, subscribe);
+  v1::PerceiveReply reply;
+  ASSERT_TRUE(pushed->Read(&reply));  // perception's feed is open
+  ASSERT_TRUE(reply.subscribed());
+
+  grpc::ClientContext drive_context;
+  auto stream = drive_->Drive(&drive_context);
+  ASSERT_NO_FATAL_FAILURE(JoinAndStart(stream.get()));
+  int frames = 0, with_detections = 0;
+  v1::Observation obs;
+  while (stream->Read(&obs) && !obs.mission_over()) {
+    if (obs.frame_ready()) {
+      v1::PerceiveRequest request;
+      request.set_drone_id(1);
+      request.set_tick(obs.tick());
+      request.set_max_points_per_detection(64);
+      v1::PerceiveReply perceived;
+      grpc::ClientContext context;
+      rpc::SetDeadline(context, std::chrono::seconds(10));
+      ASSERT_TRUE(perception_->Perceive(&context, request, &perceived).ok());
+      ASSERT_TRUE(pushed->Read(&reply));
+      EXPECT_EQ(reply.tick(), obs.tick());
+      EXPECT_EQ(reply.SerializeAsString(), perceived.SerializeAsString())
+          << "tick " << obs.tick();
+      ++frames;
+      with_detections += reply.detections_size() > 0;
+    }
+    // Up to 10 m, then towards block-1 and round.
+    v1::DriveCommand command;
+    command.set_tick(obs.tick());
+    v1::VelocitySetpoint* v = command.mutable_velocity();
+    v->set_vx(3);
+    v->set_vy(-2);
+    v->set_vz(obs.state().position().z() < 10 ? 1.0 : 0.0);
+    v->set_yaw_rate(0.3);
+    ASSERT_TRUE(stream->Write(command));
+  }
+  EXPECT_EQ(frames, 40);  // 2 Hz for 20 s, tick 0 included, the last not
+  EXPECT_GT(with_detections, 0);
+  stream->WritesDone();
+  stream->Finish();
+  subscribe_context.TryCancel();
+  while (pushed->Read(&reply)) {
+  }
+  pushed->Finish();
+
+  // Perception follows the frames only while someone subscribes; the next
+  // subscriber waits for the feed to open again.
+  grpc::ClientContext again_context;
+  rpc::SetDeadline(again_context, std::chrono::seconds(10));
+  auto again = perception_->Subscribe(&again_context, subscribe);
+  ASSERT_TRUE(again->Read(&reply));
+  EXPECT_TRUE(reply.subscribed());
+  again_context.TryCancel();
+  while (again->Read(&reply)) {
+  }
+  again->Finish();
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
+#include "services/common/queued_writer.h"
 #include "services/common/status.h"
 #include "services/world/rpc/convert.h"
 #include "spdlog/spdlog.h"
@@ -204,8 +205,104 @@ class WorldDriveImpl::Stream final
   State state_ = State::kJoining;
 };
 
+// One WatchFrames stream, fed by PushFrames. Registered under the
+// service's watch_mu_, which is taken before the writer's own lock.
+class WorldDriveImpl::FrameWatcher final
+    : public simcov::rpc::QueuedWriter<v1::DepthFrame> {
+ public:
+  explicit FrameWatcher(WorldDriveImpl* service) : service_(service) {
+    bool refused = false, start = false;
+    {
+      std::lock_guard<std::mutex> lock(service_->watch_mu_);
+      refused = service_->watch_shutdown_;
+      if (!refused) {
+        service_->watchers_.insert(this);
+        // The empty first message: every frame pushed from now on follows.
+        start = Queue({std::make_shared<const v1::DepthFrame>()});
+      }
+    }
+    if (refused) {
+      Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                          "the world is shutting down"));
+    } else if (start) {
+      StartNext();
+    }
+  }
+
+  void OnDone() override {
+    {
+      std::lock_guard<std::mutex> lock(service_->watch_mu_);
+      service_->watchers_.erase(this);
+    }
+    delete this;
+  }
+
+ private:
+  WorldDriveImpl* service_;
+};
+
 WorldDriveImpl::WorldDriveImpl(MissionHost* host) : host_(host) {
   host_->SetChangeListener([this] { OnHostChange(); });
+}
+
+grpc::ServerWriteReactor<v1::DepthFrame>* WorldDriveImpl::WatchFrames(
+    grpc::CallbackServerContext*, const v1::WatchFramesRequest*) {
+  return new FrameWatcher(this);
+}
+
+void WorldDriveImpl::Shutdown() {
+  std::vector<FrameWatcher*> finish;
+  {
+    std::lock_guard<std::mutex> lock(watch_mu_);
+    watch_shutdown_ = true;
+    for (FrameWatcher* w : watchers_) {
+      if (w->End(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                              "the world is shutting down"))) {
+        finish.push_back(w);
+      }
+    }
+  }
+  for (FrameWatcher* w : finish) w->FinishNow();
+}
+
+void WorldDriveImpl::PushFrames() {
+  std::vector<FrameWatcher*> start;
+  {
+    std::lock_guard<std::mutex> lock(watch_mu_);
+    // Frames go out with their tick's observations: the frames of tick 0,
+    // rendered when the mission is loaded, once every drone has joined.
+    const int64_t generation = host_->generation();
+    const int64_t published = host_->published_tick();
+    std::vector<std::shared_ptr<const DepthFrame>> rendered;
+    absl::Status read = host_->Read([&](const Simulation& sim) {
+      const int64_t now = std::min(published, sim.tick());
+      if (generation != watch_generation_ || now < watch_tick_) {
+        watch_generation_ = generation;  // a new mission starts at tick 0
+        watch_tick_ = -1;
+      }
+      if (!watchers_.empty()) {
+        for (int64_t t = watch_tick_ + 1; t <= now; ++t) {
+          for (int id = 1; id <= sim.drone_count(); ++id) {
+            std::shared_ptr<const DepthFrame> frame = sim.Frame(id, t);
+            if (frame && frame->tick == t) rendered.push_back(std::move(frame));
+          }
+        }
+      }
+      watch_tick_ = now;
+    });
+    if (!read.ok() || rendered.empty()) return;
+    std::vector<FramePtr> frames;
+    frames.reserve(rendered.size());
+    for (const auto& frame : rendered) {
+      auto proto = std::make_shared<v1::DepthFrame>();
+      FrameToProto(*frame, proto.get());
+      frames.push_back(std::move(proto));
+    }
+    for (FrameWatcher* w : watchers_) {
+      if (w->Queue(frames)) start.push_back(w);
+    }
+  }
+  for (FrameWatcher* w : start) w->StartNext();
 }
 
 grpc::ServerBidiReactor<v1::DriveCommand, v1::Observation>*
@@ -214,6 +311,7 @@ WorldDriveImpl::Drive(grpc::CallbackServerContext*) {
 }
 
 void WorldDriveImpl::OnHostChange() {
+  PushFrames();
   Actions actions;
   {
     std::lock_guard<std::mutex> lock(mu_);

@@ -5,6 +5,7 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <memory>
 #include <mutex>
 #include <set>
 #include <vector>
@@ -18,20 +19,32 @@ namespace simcov::world::rpc {
 // Drive uses gRPC's callback API: the callback whose command completes a
 // tick steps the simulation and writes every drone's next observation, with
 // no thread parked per stream.
-class WorldDriveImpl final
-    : public v1::WorldDrive::WithCallbackMethod_Drive<v1::WorldDrive::Service> {
+// WatchFrames likewise: after every step the frames just rendered are
+// queued on every watcher's stream.
+class WorldDriveImpl final : public v1::WorldDrive::WithCallbackMethod_Drive<
+                                 v1::WorldDrive::WithCallbackMethod_WatchFrames<
+                                     v1::WorldDrive::Service>> {
  public:
   // Registers itself as `host`'s change listener.
   explicit WorldDriveImpl(MissionHost* host);
 
   grpc::ServerBidiReactor<v1::DriveCommand, v1::Observation>* Drive(
       grpc::CallbackServerContext* context) override;
+  grpc::ServerWriteReactor<v1::DepthFrame>* WatchFrames(
+      grpc::CallbackServerContext* context,
+      const v1::WatchFramesRequest* request) override;
   grpc::Status GetDepthFrame(grpc::ServerContext* context,
                              const v1::DepthFrameRequest* request,
                              v1::DepthFrame* response) override;
 
+  // Ends every WatchFrames stream (server shutdown; Drive streams end
+  // through the host's Shutdown).
+  void Shutdown();
+
  private:
   class Stream;
+  class FrameWatcher;
+  using FramePtr = std::shared_ptr<const v1::DepthFrame>;
   enum class Op { kRead, kWrite, kFinish };
   // A gRPC operation to start on a stream once the lock is released.
   struct Action {
@@ -42,12 +55,21 @@ class WorldDriveImpl final
   using Actions = std::vector<Action>;
   static void Run(const Actions& actions);
 
-  // The host changed: streams waiting for an observation take it.
+  // The host changed: frames rendered since the last change go to the
+  // watchers, and streams waiting for an observation take it.
   void OnHostChange();
+  void PushFrames();
 
   MissionHost* host_;
   std::mutex mu_;  // the streams and their states; taken before the host's
   std::set<Stream*> streams_;
+  // The watchers, and how far the frames went out: the mission generation
+  // and the last tick whose frames were pushed. Taken before the host's.
+  std::mutex watch_mu_;
+  std::set<FrameWatcher*> watchers_;
+  bool watch_shutdown_ = false;
+  int64_t watch_generation_ = -1;
+  int64_t watch_tick_ = -1;
 };
 
 class WorldAdminImpl final : public v1::WorldAdmin::Service {

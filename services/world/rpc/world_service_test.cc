@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "services/common/client.h"
@@ -43,6 +45,7 @@ class WorldServiceTest : public ::testing::Test {
   }
   void TearDown() override {
     host_.Shutdown();
+    drive_->Shutdown();
     server_->Shutdown(std::chrono::system_clock::now() +
                       std::chrono::seconds(2));
   }
@@ -135,6 +138,16 @@ class WorldServiceTest : public ::testing::Test {
     return trace;
   }
 
+  // Drones 1 and 2 fly their scripts side by side to the mission's end.
+  std::pair<Trace, Trace> FlyBoth(bool send_nan_at_50 = false) {
+    Trace t1, t2;
+    std::thread a([&] { t1 = Fly(1, send_nan_at_50); });
+    std::thread b([&] { t2 = Fly(2); });
+    a.join();
+    b.join();
+    return {t1, t2};
+  }
+
   MissionHost host_;
   std::unique_ptr<WorldDriveImpl> drive_;
   std::unique_ptr<WorldAdminImpl> admin_;
@@ -150,11 +163,7 @@ TEST_F(WorldServiceTest, TwoScriptedDronesTwiceGiveIdenticalTrajectories) {
     // 1000 ticks of 0.05 s.
     ASSERT_TRUE(Load(2, 50.0).ok());
     ASSERT_TRUE(Start().ok());
-    Trace t1, t2;
-    std::thread a([&] { t1 = Fly(1); });
-    std::thread b([&] { t2 = Fly(2); });
-    a.join();
-    b.join();
+    const auto [t1, t2] = FlyBoth();
     EXPECT_TRUE(t1.over);
     EXPECT_TRUE(t2.over);
     EXPECT_EQ(t1.observations, 1001);  // ticks 0..1000, the last one final
@@ -176,14 +185,78 @@ TEST_F(WorldServiceTest, TwoScriptedDronesTwiceGiveIdenticalTrajectories) {
   }
 }
 
+TEST_F(WorldServiceTest, WatchFramesFollowsEveryFrameAcrossMissions) {
+  grpc::ClientContext watch_ctx;
+  auto watch = drive_stub_->WatchFrames(&watch_ctx, v1::WatchFramesRequest());
+  v1::DepthFrame first;
+  ASSERT_TRUE(watch->Read(&first));
+  EXPECT_EQ(first.drone_id(), 0u);  // the empty first message
+  EXPECT_EQ(first.depth_m_size(), 0);
+  std::mutex mu;
+  std::condition_variable arrived;
+  std::vector<v1::DepthFrame> frames;
+  std::thread reader([&] {
+    v1::DepthFrame f;
+    while (watch->Read(&f)) {
+      std::lock_guard<std::mutex> lock(mu);
+      frames.push_back(f);
+      arrived.notify_all();
+    }
+  });
+  auto await = [&](size_t n) {
+    std::unique_lock<std::mutex> lock(mu);
+    return arrived.wait_for(lock, std::chrono::seconds(10),
+                            [&] { return frames.size() >= n; });
+  };
+
+  // 100 ticks of 0.05 s, 2 Hz: frames at ticks 0, 10, ..., 100 of both.
+  ASSERT_TRUE(Load(2, 5.0).ok());
+  ASSERT_TRUE(Start().ok());
+  FlyBoth();
+  ASSERT_TRUE(await(22));
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    ASSERT_EQ(frames.size(), 22u);
+    for (size_t i = 0; i < frames.size(); ++i) {
+      EXPECT_EQ(frames[i].tick(), 10 * (i / 2)) << i;   // tick order,
+      EXPECT_EQ(frames[i].drone_id(), 1 + i % 2) << i;  // then drone order
+      EXPECT_EQ(frames[i].depth_m_size(), 160 * 90) << i;
+    }
+    // The same frames GetDepthFrame gives (it keeps the last eight).
+    for (size_t i = 6; i < frames.size(); ++i) {
+      v1::DepthFrameRequest request;
+      request.set_drone_id(frames[i].drone_id());
+      request.set_tick(frames[i].tick());
+      v1::DepthFrame fetched;
+      grpc::ClientContext ctx;
+      ASSERT_TRUE(drive_stub_->GetDepthFrame(&ctx, request, &fetched).ok());
+      EXPECT_EQ(fetched.SerializeAsString(), frames[i].SerializeAsString())
+          << "drone " << frames[i].drone_id() << " tick " << frames[i].tick();
+    }
+  }
+
+  // The stream outlives the mission: the next one's frames start at tick 0.
+  ASSERT_TRUE(Load(1, 1.0).ok());
+  ASSERT_TRUE(Start().ok());
+  Fly(1);
+  ASSERT_TRUE(await(25));
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    ASSERT_EQ(frames.size(), 25u);
+    for (size_t i = 22; i < 25; ++i) {
+      EXPECT_EQ(frames[i].drone_id(), 1u);
+      EXPECT_EQ(frames[i].tick(), 10 * (i - 22));
+    }
+  }
+  watch_ctx.TryCancel();
+  reader.join();
+  watch->Finish();
+}
+
 TEST_F(WorldServiceTest, BadCommandIsReportedAndTheWorldKeepsRunning) {
   ASSERT_TRUE(Load(2, 5.0).ok());
   ASSERT_TRUE(Start().ok());
-  Trace t1, t2;
-  std::thread a([&] { t1 = Fly(1, /*send_nan_at_50=*/true); });
-  std::thread b([&] { t2 = Fly(2); });
-  a.join();
-  b.join();
+  const auto [t1, t2] = FlyBoth(/*send_nan_at_50=*/true);
   EXPECT_TRUE(t1.over);
   EXPECT_EQ(t1.observations, 101);
   ASSERT_EQ(t1.errors.size(), 1u);
