@@ -92,9 +92,20 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     o.camera.height_px = in.Number(3000);
     o.camera.hfov_rad = in.Number(3.5);
   }
-  // Small budgets keep inputs fast; some are out of range on purpose.
-  o.population = in.Byte() % 16 == 0 ? in.Byte() * 7 : 8 + 4 * (in.Byte() % 3);
-  o.generations = in.Byte() % 16 == 0 ? in.Byte() * 3 : 1 + in.Byte() % 3;
+  // Small budgets keep inputs fast; some are out of range on purpose (and
+  // only out of range: a valid large budget is a slow input, not a bug, and
+  // ran into the fuzzer's per-input timeout).
+  auto out_of_range = [&](int below, int above, int step) {
+    const int pick = in.Byte();
+    return pick % 2 == 0 ? below - pick / 2 : above + step * (1 + pick / 2);
+  };
+  o.population =
+      in.Byte() % 16 == 0
+          ? (in.Byte() % 2 == 0 ? out_of_range(7, sc::kMaxPopulation, 4)
+                                : 8 + 4 * (in.Byte() % 3) + 1)
+          : 8 + 4 * (in.Byte() % 3);
+  o.generations = in.Byte() % 16 == 0 ? out_of_range(0, sc::kMaxGenerations, 1)
+                                      : 1 + in.Byte() % 3;
   o.seed = in.U64();
   o.parallel_teams = in.Byte() % 5;
   for (int i = in.Byte() % 3; i > 0; --i)
