@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
   simcov::perception::WorldFrameFeed feed(
       simcov::rpc::MakeChannel(world_address),
       [&service](bool open) { service.OnFeedState(open); },
-      [&service](const simcov::v1::DepthFrame& frame) {
-        service.OnFrame(frame);
+      [&service](simcov::v1::DepthFrame frame) {
+        service.OnFrame(std::move(frame));
       });
   service.SetFrameDemand([&feed](bool wanted) { feed.SetWanted(wanted); });
   return simcov::rpc::RunServer(server_options, {&service}, [&] {

@@ -158,14 +158,14 @@ void PerceptionServiceImpl::OnFeedState(bool open) {
   for (Subscriber* s : finish) s->FinishNow();
 }
 
-void PerceptionServiceImpl::OnFrame(const v1::DepthFrame& proto) {
+void PerceptionServiceImpl::OnFrame(v1::DepthFrame proto) {
   if (proto.drone_id() % 2 == 0) {
     Serve(proto);
     return;
   }
   {
     std::lock_guard<std::mutex> lock(odd_mu_);
-    odd_frames_.push_back(proto);
+    odd_frames_.push_back(std::move(proto));
   }
   odd_wake_.notify_one();
 }

@@ -52,7 +52,7 @@ class PerceptionServiceImpl final
   void SetFrameDemand(std::function<void(bool)> demand) {
     demand_ = std::move(demand);
   }
-  void OnFrame(const v1::DepthFrame& frame);
+  void OnFrame(v1::DepthFrame frame);
   // Ends every Subscribe stream and refuses new ones (server shutdown).
   void Shutdown();
   grpc::Status Abstract(grpc::ServerContext* context,

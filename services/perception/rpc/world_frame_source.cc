@@ -33,9 +33,9 @@ absl::StatusOr<DepthFrame> WorldFrameSource::GetFrame(uint32_t drone_id,
   return FrameFromProto(reply);
 }
 
-WorldFrameFeed::WorldFrameFeed(
-    std::shared_ptr<grpc::Channel> channel, std::function<void(bool)> on_state,
-    std::function<void(const v1::DepthFrame&)> on_frame)
+WorldFrameFeed::WorldFrameFeed(std::shared_ptr<grpc::Channel> channel,
+                               std::function<void(bool)> on_state,
+                               std::function<void(v1::DepthFrame)> on_frame)
     : stub_(v1::WorldDrive::NewStub(std::move(channel))),
       on_state_(std::move(on_state)),
       on_frame_(std::move(on_frame)),
@@ -82,7 +82,7 @@ void WorldFrameFeed::Loop() {
         on_state_(true);
         continue;
       }
-      on_frame_(frame);
+      on_frame_(std::move(frame));  // read into again: cleared by Read
     }
     const grpc::Status status = reader->Finish();
     {

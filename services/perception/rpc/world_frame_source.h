@@ -42,7 +42,7 @@ class WorldFrameFeed {
  public:
   WorldFrameFeed(std::shared_ptr<grpc::Channel> channel,
                  std::function<void(bool)> on_state,
-                 std::function<void(const v1::DepthFrame&)> on_frame);
+                 std::function<void(v1::DepthFrame)> on_frame);
   ~WorldFrameFeed();  // Stop()
   WorldFrameFeed(const WorldFrameFeed&) = delete;
   WorldFrameFeed& operator=(const WorldFrameFeed&) = delete;
@@ -58,7 +58,7 @@ class WorldFrameFeed {
 
   std::unique_ptr<v1::WorldDrive::Stub> stub_;
   std::function<void(bool)> on_state_;
-  std::function<void(const v1::DepthFrame&)> on_frame_;
+  std::function<void(v1::DepthFrame)> on_frame_;
   std::mutex mu_;
   std::condition_variable wake_;
   bool stopping_ = false;
