@@ -853,17 +853,6 @@ absl::Status Runner::Run() {
 
     Collect(abstracts_, tick, in.abstract_results);
     Collect(computes_, tick, in.compute_results);
-    for (const v1::CaptureResult& r : obs.capture_results()) {
-      spdlog::debug("drone {}: capture group {} outcome {} {}",
-                    options_.config.id, r.group_id(),
-                    v1::CaptureOutcome_Name(r.outcome()), r.reason());
-      int64_t group = 0;
-      if (!absl::SimpleAtoi(r.group_id(), &group)) continue;
-      in.capture_results.push_back(
-          CaptureResult{group, r.outcome() == v1::CAPTURE_OUTCOME_VALID,
-                        r.outcome() != v1::CAPTURE_OUTCOME_INCOMPLETE_GROUP});
-    }
-
     TickOutput out = agent_->Step(in);
     Record(out, in);
     if (tick % 20 == 0) {

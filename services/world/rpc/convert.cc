@@ -267,9 +267,6 @@ void ObservationToProto(const ObservationView& in, v1::Observation* out) {
   out->set_sim_time_s(in.sim_time_s);
   DroneStateToProto(in.state, out->mutable_state());
   out->set_frame_ready(in.frame_ready);
-  for (const GroupResult& r : in.capture_results) {
-    GroupResultToProto(r, out->add_capture_results());
-  }
   out->set_mission_over(in.mission_over);
   out->set_tick_s(in.tick_s);
   out->mutable_command_status()->set_code(
