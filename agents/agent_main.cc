@@ -36,6 +36,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", config.seed, "exploration seed")
       ->capture_default_str();
+  app.add_option("--objects", config.object_count,
+                 "p, objects of interest known a priori: the drone reports "
+                 "done once it knows this many covered (0 = never)")
+      ->capture_default_str();
   app.add_option("--area-x", area_x_m, "area size along x, metres (centred)")
       ->capture_default_str();
   app.add_option("--area-y", area_y_m, "area size along y, metres (centred)")

@@ -341,9 +341,13 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
   load.mutable_config()->set_tick_s(o.tick_s);
   load.mutable_config()->set_max_sim_time_s(o.max_sim_time_s);
   load.mutable_config()->set_covered_fraction_done(o.covered_fraction);
+  // The drones end a mission themselves (every live drone reports done once
+  // its book shows the scenario's p objects covered, Sec. 5.1); the world
+  // only scores. The explored end has no drone-side judgement yet, so the
+  // world ends it on its truth.
   load.mutable_config()->set_mission_end(
       o.end == "explored" ? v1::MISSION_END_COVERED_AND_EXPLORED
-                          : v1::MISSION_END_ALL_OBJECTS_COVERED);
+                          : v1::MISSION_END_AGENTS_DONE);
   absl::StatusOr<v1::ScenarioSummary> summary =
       Call<v1::LoadScenarioRequest, v1::ScenarioSummary>(
           admin.get(), &v1::WorldAdmin::Stub::LoadScenario, load);
@@ -368,6 +372,8 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
                  o.variant,
                  "--seed",
                  absl::StrCat(o.seed),
+                 "--objects",
+                 absl::StrCat(summary->object_count()),
                  "--constellation-seed",
                  absl::StrCat(o.seed),
                  "--area-x",
@@ -397,6 +403,7 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
   TrajectoryRecorder trajectories(admin.get(), tick_s);
   v1::StartRequest start;
   start.set_realtime_factor(o.realtime);
+  start.set_k(static_cast<uint32_t>(o.k));
   if (auto r = Call<v1::StartRequest, v1::StartResponse>(
           admin.get(), &v1::WorldAdmin::Stub::Start, start);
       !r.ok()) {

@@ -85,8 +85,9 @@ constexpr double kAvoidHorizonS = 3;
 // final approach to neighbouring viewpoints, keep the plain separation).
 constexpr double kAvoidMinSpeedMps = 3;
 
-// A team gives a constellation up after this many refused captures.
-constexpr int kMaxCaptureAttempts = 5;
+// A member captures (and its own check counts it at its viewpoint) within
+// this many times the arrival tolerance of the viewpoint.
+constexpr double kCaptureToleranceFactor = 2;
 
 geo::Vec2 Xy(const geo::Vec3& v) { return v.head<2>(); }
 
@@ -187,6 +188,8 @@ TickOutput Agent::Step(const TickInput& in) {
     out.perceive = true;
     last_perceive_tick_ = tick_;
   }
+  out.done = config_.object_count > 0 &&
+             static_cast<int>(covered_.size()) >= config_.object_count;
   out_ = nullptr;
   return out;
 }
@@ -306,6 +309,9 @@ void Agent::HandleEnvelope(const Envelope& e) {
         }
         if constexpr (std::is_same_v<T, Ready>) OnReady(e.from, m);
         if constexpr (std::is_same_v<T, CaptureAt>) OnCaptureAt(e.from, m);
+        if constexpr (std::is_same_v<T, CaptureCheck>) {
+          OnCaptureCheck(e.from, m);
+        }
       },
       e.payload);
 }
@@ -516,6 +522,7 @@ void Agent::OnAnnouncement(DroneId from, const ObjectAnnouncement& m) {
     known_.erase(m.object_id);
     return;
   }
+  if (m.covered) covered_.insert(m.object_id);
   KnownObject& k = known_[m.object_id];
   k.id = m.object_id;
   k.detected_tick = m.detected_tick;
@@ -585,8 +592,16 @@ void Agent::OnHeartbeat(DroneId from, const Heartbeat& m) {
 void Agent::OnReady(DroneId from, const Ready& m) {
   if (!team_ || team_->team.team_id != m.team_id || !IsLeader()) return;
   if (m.item_index < team_->progress) {
-    // A member still on an item the team gave up: tell it again.
-    Send(from, CaptureAt{m.team_id, m.item_index, 0, 0, /*skip=*/true});
+    // A member still on an item the team finished: tell it again.
+    Send(from, team_->captured_items.contains(m.item_index)
+                   ? CaptureAt{m.team_id,
+                               m.item_index,
+                               0,
+                               0,
+                               false,
+                               {},
+                               /*captured=*/true}
+                   : CaptureAt{m.team_id, m.item_index, 0, 0, /*skip=*/true});
   } else if (m.item_index == team_->progress) {
     if (m.blocked) {
       team_->skip_requested = true;
@@ -603,15 +618,19 @@ void Agent::OnCaptureAt(DroneId from, const CaptureAt& m) {
       from != team_->team.members.front()) {
     return;
   }
-  // The leader is further on (it gave items up): catch up with it.
+  // The leader is further on (it finished items): catch up with it.
   const TeamId team = m.team_id;
-  const int upto = m.item_index + (m.skip ? 1 : 0);
+  const int upto = m.item_index + (m.skip || m.captured ? 1 : 0);
   while (team_ && team_->team.team_id == team && team_->progress < upto) {
-    CompleteItem(/*captured=*/false);
+    CompleteItem(/*captured=*/m.captured && team_->progress == m.item_index);
   }
-  if (!team_ || team_->team.team_id != team || m.skip ||
+  if (!team_ || team_->team.team_id != team || m.skip || m.captured ||
       m.item_index != team_->progress || m.capture_tick < tick_) {
     return;
+  }
+  // A new attempt: whatever this member checked of an earlier one is moot.
+  if (team_->own_check && team_->own_check->attempt < m.attempt) {
+    team_->own_check.reset();
   }
   if (!team_->scheduled || team_->scheduled->attempt < m.attempt) {
     team_->scheduled = m;
@@ -710,24 +729,68 @@ void Agent::HandleServiceResults(const TickInput& in) {
       Allocate();
     }
   }
-  for (const CaptureResult& r : in.capture_results) {
-    if (!team_ || team_->awaiting_group != r.group_id) continue;
-    if (r.ok) {
-      CompleteItem();
-    } else if (r.complete && ++team_->failed_attempts >= kMaxCaptureAttempts) {
-      // The world keeps refusing this constellation (the plan does not fit
-      // the true geometry): move on rather than block the team. Every
-      // member gets the same results, so all move on together.
-      CompleteItem(/*captured=*/false);
-    } else {
-      team_->awaiting_group = 0;
-      team_->scheduled.reset();
-      team_->last_ready_tick = -1000000;
-      if (IsLeader()) {
-        team_->ready.clear();
-        team_->leader_capture_tick = -1;
-      }
+  // The camera took the image of a capture: ask perception whether it
+  // shows the partition at the planned distance (the drone's own check).
+  for (const Shutter& s : in.shutters) {
+    if (!team_ || !team_->own_check ||
+        team_->own_check->group_id != s.group_id ||
+        team_->own_check->request_id != 0) {
+      continue;
     }
+    OwnCheck& c = *team_->own_check;
+    c.shutter_tick = s.tick;
+    c.request_id = next_request_++;
+    const Partition& part = team_->team.partitions[c.item_index];
+    out_->capture_check_requests.push_back(
+        CaptureCheckRequest{c.request_id, c.group_id, s.tick, part.corners_m,
+                            part.corner_vertex_m});
+  }
+  for (const CaptureCheckResult& r : in.capture_checks) {
+    if (!team_ || !team_->own_check ||
+        team_->own_check->request_id != r.request_id) {
+      continue;
+    }
+    ReportCheck(team_->own_check->at_viewpoint && r.ok, r.matched_fraction);
+  }
+}
+
+void Agent::ReportCheck(bool ok, double matched_fraction) {
+  Membership& m = *team_;
+  OwnCheck& c = *m.own_check;
+  c.reported = true;
+  c.reported_tick = tick_;
+  c.ok = ok;
+  c.matched_fraction = matched_fraction;
+  c.sent_tick = tick_;
+  const CaptureCheck check{m.team.team_id, c.item_index, c.attempt, ok,
+                           matched_fraction};
+  if (IsLeader()) {
+    OnCaptureCheck(config_.id, check);
+  } else {
+    Send(m.team.members.front(), check);
+  }
+  // At the viewpoint again for a new attempt, if the leader asks for one.
+  m.awaiting_group = 0;
+  m.last_ready_tick = -1000000;
+}
+
+void Agent::OnCaptureCheck(DroneId from, const CaptureCheck& m) {
+  if (!team_ || team_->team.team_id != m.team_id || !IsLeader()) return;
+  if (m.item_index < team_->progress) {
+    // The member missed that the team moved on: tell it again.
+    if (team_->captured_items.contains(m.item_index)) {
+      Send(from, CaptureAt{m.team_id,
+                           m.item_index,
+                           m.attempt,
+                           0,
+                           false,
+                           {},
+                           /*captured=*/true});
+    }
+    return;
+  }
+  if (m.item_index == team_->progress && m.attempt == team_->attempt) {
+    team_->checks[from] = m;
   }
 }
 
@@ -875,10 +938,17 @@ void Agent::AbandonObservation() {
   SetRole(Role::kExplore);
 }
 
-void Agent::AnnounceOwn(ObjectId id, bool withdrawn) {
+void Agent::MarkCovered(ObjectId id) {
+  covered_.insert(id);
+  covered_own_.insert(id);
+  AnnounceOwn(id, false, /*covered=*/true);
+}
+
+void Agent::AnnounceOwn(ObjectId id, bool withdrawn, bool covered) {
   ObjectAnnouncement a;
   a.object_id = id;
   a.withdrawn = withdrawn;
+  a.covered = covered;
   if (auto it = known_.find(id); it != known_.end()) {
     a.detected_tick = it->second.detected_tick;
     a.center_m = it->second.center_m;
@@ -1585,6 +1655,7 @@ void Agent::AdoptOrphans() {
     const bool failed = owner != config_.id && peer != peers_.end() &&
                         tick_ - peer->second.heard_tick > silent;
     if (!failed || book_.contains(id) || adopted_.contains(id) ||
+        covered_.contains(id) ||
         (observation_ && observation_->object_id == id)) {
       ++it;
       continue;
@@ -1653,7 +1724,9 @@ void Agent::RunLedgers() {
         }
         if (std::all_of(book->second.state.begin(), book->second.state.end(),
                         [](ItemState s) { return s == ItemState::kDone; })) {
+          const ObjectId id = book->first;
           book_.erase(book);
+          MarkCovered(id);
         }
       }
       next_request_tick_ = std::min(next_request_tick_, tick_);
@@ -1734,6 +1807,8 @@ void Agent::CompleteItem(bool captured) {
   ++m.progress;
   if (captured) ++captures_;
   m.failed_attempts = 0;
+  m.own_check.reset();
+  m.checks.clear();
   last_team_progress_ = m.progress;
   m.ready.clear();
   m.leader_capture_tick = -1;
@@ -1822,10 +1897,53 @@ void Agent::CoverStep() {
       m.last_ready_tick = tick_;
     }
   }
+  if (IsLeader() && m.leader_capture_tick >= 0 &&
+      tick_ > m.leader_capture_tick) {
+    // Judge the attempt from the members' own checks of their images.
+    size_t passed = 0;
+    bool failed = false;
+    for (const DroneId d : m.team.members) {
+      const auto it = m.checks.find(d);
+      if (it == m.checks.end()) continue;
+      passed += it->second.ok;
+      failed = failed || !it->second.ok;
+    }
+    if (passed == m.team.members.size()) {
+      Broadcast(CaptureAt{m.team.team_id,
+                          m.progress,
+                          m.attempt,
+                          0,
+                          false,
+                          {},
+                          /*captured=*/true},
+                /*loopback=*/false);
+      m.captured_items.insert(m.progress);
+      CompleteItem(/*captured=*/true);
+      return;
+    }
+    if (failed || tick_ > m.leader_capture_tick +
+                              config_.Ticks(config_.capture_check_timeout_s)) {
+      if (++m.failed_attempts >= config_.max_capture_attempts) {
+        // The team's own images keep failing to show this constellation:
+        // give it up (the auctioneer plans the wall again) rather than
+        // block the team.
+        Broadcast(CaptureAt{m.team.team_id, m.progress, m.attempt, 0,
+                            /*skip=*/true, m.seen_points_m},
+                  /*loopback=*/false);
+        NoteSkipped(m.team.team_id, m.progress, m.seen_points_m);
+        CompleteItem(/*captured=*/false);
+        return;
+      }
+      m.ready.clear();  // every member gets ready again
+      m.checks.clear();
+      m.leader_capture_tick = -1;
+    }
+  }
   if (IsLeader()) {
     if (m.leader_capture_tick < 0 && m.ready.size() >= m.team.members.size()) {
       // Everyone is in place: fix the common capture tick.
       ++m.attempt;
+      m.checks.clear();
       m.leader_capture_tick = tick_ + config_.Ticks(config_.capture_lead_s);
       CaptureAt c{m.team.team_id, m.progress, m.attempt, m.leader_capture_tick};
       Broadcast(c, /*loopback=*/false);
@@ -1839,16 +1957,16 @@ void Agent::CoverStep() {
                           m.leader_capture_tick},
                 /*loopback=*/false);
       m.last_capture_at_tick = tick_;
-    } else if (m.leader_capture_tick >= 0 && m.awaiting_group == 0 &&
-               tick_ > m.leader_capture_tick +
-                           config_.Ticks(2 * config_.message_period_s)) {
-      m.ready.clear();  // the leader itself missed the tick: start over
-      m.leader_capture_tick = -1;
     }
   }
   if (m.scheduled && m.scheduled->capture_tick < tick_) m.scheduled.reset();
   if (m.scheduled && m.scheduled->capture_tick == tick_) {
-    if (d <= 2 * config_.arrive_tolerance_m) {
+    m.own_check = OwnCheck{};
+    m.own_check->item_index = m.progress;
+    m.own_check->attempt = m.scheduled->attempt;
+    m.own_check->at_viewpoint =
+        d <= kCaptureToleranceFactor * config_.arrive_tolerance_m;
+    if (m.own_check->at_viewpoint) {
       CaptureCommand c;
       c.group_id =
           MakeGroupId(m.team.team_id, m.progress, m.scheduled->attempt);
@@ -1857,23 +1975,40 @@ void Agent::CoverStep() {
       c.corners_m = part.corners_m;
       c.planned_delta_px_per_m =
           PartitionDeltaPxPerM(part, m.team.delta_px_per_m);
+      c.corner_vertex_m = part.corner_vertex_m;
       c.viewpoint = vp;
       out_->capture = c;
+      m.own_check->group_id = c.group_id;
       m.awaiting_group = c.group_id;
       m.awaiting_since_tick = tick_;
+    } else {
+      ReportCheck(false, 0);  // not in place: no image worth taking
     }
     m.scheduled.reset();
   }
   if (m.awaiting_group != 0 &&
       tick_ - m.awaiting_since_tick >
           config_.Ticks(2 * config_.message_period_s)) {
-    // No result: treat as a failed group and get ready again.
-    m.awaiting_group = 0;
-    m.last_ready_tick = -1000000;
-    if (IsLeader()) {
-      m.ready.clear();
-      m.leader_capture_tick = -1;
+    // The camera never said it took the image (or perception never
+    // answered): the capture failed as far as this member knows.
+    if (m.own_check && !m.own_check->reported) {
+      ReportCheck(false, 0);
+    } else {
+      m.awaiting_group = 0;
+      m.last_ready_tick = -1000000;
     }
+  }
+  // Repeat the check until the leader moves on (the channel may lose it).
+  if (!IsLeader() && m.own_check && m.own_check->reported &&
+      tick_ - m.own_check->sent_tick >=
+          config_.Ticks(config_.message_period_s) &&
+      tick_ - m.own_check->reported_tick <=
+          config_.Ticks(config_.capture_check_timeout_s)) {
+    Send(m.team.members.front(),
+         CaptureCheck{m.team.team_id, m.own_check->item_index,
+                      m.own_check->attempt, m.own_check->ok,
+                      m.own_check->matched_fraction});
+    m.own_check->sent_tick = tick_;
   }
 }
 
@@ -2367,6 +2502,7 @@ void Agent::MaybeHeartbeat() {
   if (tick_ - last_announce_tick_ >= announce_ticks) {
     if (observation_) AnnounceOwn(observation_->object_id, false);
     for (const auto& [id, book] : book_) AnnounceOwn(id, false);
+    for (const ObjectId id : covered_own_) AnnounceOwn(id, false, true);
     last_announce_tick_ = tick_;
   }
 }
@@ -2384,7 +2520,8 @@ std::string_view PayloadName(const Payload& payload) {
                                                 "object_announcement",
                                                 "heartbeat",
                                                 "ready",
-                                                "capture_at"};
+                                                "capture_at",
+                                                "capture_check"};
   return kNames[payload.index()];
 }
 

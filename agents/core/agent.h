@@ -42,7 +42,9 @@ struct TickInput {
   std::vector<Envelope> inbox;  // broker envelopes due at tick t
   std::vector<AbstractResult> abstract_results;
   std::vector<ComputeResult> compute_results;
-  std::vector<CaptureResult> capture_results;
+  // Captures of the last command the camera took (Observation.shutters).
+  std::vector<Shutter> shutters;
+  std::vector<CaptureCheckResult> capture_checks;
 };
 
 struct TickOutput {
@@ -52,7 +54,11 @@ struct TickOutput {
   std::vector<AbstractRequest> abstract_requests;
   std::vector<ComputeRequest> compute_requests;
   std::optional<CaptureCommand> capture;  // submit with this tick's command
+  std::vector<CaptureCheckRequest> capture_check_requests;
   std::vector<RoleChange> role_changes;
+  // The drone's own book shows the mission done: Config::object_count
+  // objects covered (DriveCommand.done).
+  bool done = false;
 };
 
 // Group id of a simultaneous capture: unique per team, constellation and
@@ -90,6 +96,8 @@ class Agent {
   int own_objects() const { return static_cast<int>(book_.size()); }
   // Partitions this drone captured as a team member (successful groups).
   int captures() const { return captures_; }
+  // Objects this drone knows to be covered (own and announced).
+  int covered_objects() const { return static_cast<int>(covered_.size()); }
   // Where the drone last planned to fly to (for logs), m.
   const geo::Vec3& nav_target() const { return nav_target_; }
   int64_t tick() const { return tick_; }
@@ -201,6 +209,21 @@ class Agent {
   };
 
   // --- Bidder and member ----------------------------------------------------
+  // A member's own check of one capture attempt: in place at the capture
+  // tick, and its image shows the partition (perception's answer).
+  struct OwnCheck {
+    int item_index = 0;
+    int attempt = 0;
+    GroupId group_id = 0;  // 0: not captured (not in place)
+    bool at_viewpoint = false;
+    int64_t shutter_tick = -1;
+    RequestId request_id = 0;  // the CaptureCheckRequest, 0 = not asked
+    bool reported = false;     // sent to the leader
+    bool ok = false;
+    double matched_fraction = 0;
+    int64_t reported_tick = 0;
+    int64_t sent_tick = 0;  // last (re)sent
+  };
   struct OutstandingBid {
     AuctionId auction_id = 0;
     DroneId auctioneer = 0;
@@ -223,8 +246,9 @@ class Agent {
     std::map<DroneId, int64_t> heard_tick;
     int64_t last_ready_tick = -1;
     std::optional<CaptureAt> scheduled;
-    GroupId awaiting_group = 0;
-    int failed_attempts = 0;  // refused captures of the current item
+    GroupId awaiting_group = 0;  // captured, the camera has not said so yet
+    std::optional<OwnCheck> own_check;
+    int failed_attempts = 0;  // leader: failed attempts at the current item
     int64_t awaiting_since_tick = 0;
     int64_t item_started_tick = 0;  // when the team started on the item
     // Nearest this member came to its viewpoint of the item, and when.
@@ -236,6 +260,9 @@ class Agent {
     std::vector<geo::Vec2> seen_points_m;
     // Leader only.
     std::set<DroneId> ready;
+    // Members' checks of the current attempt, and the items captured.
+    std::map<DroneId, CaptureCheck> checks;
+    std::set<int> captured_items;
     int attempt = 0;
     int64_t leader_capture_tick = -1;
     int64_t last_capture_at_tick = -1;
@@ -271,6 +298,10 @@ class Agent {
   void OnHeartbeat(DroneId from, const Heartbeat& m);
   void OnReady(DroneId from, const Ready& m);
   void OnCaptureAt(DroneId from, const CaptureAt& m);
+  void OnCaptureCheck(DroneId from, const CaptureCheck& m);
+  // This member's check of the current attempt is known: tell the leader.
+  // REQUIRES: team_ and team_->own_check.
+  void ReportCheck(bool ok, double matched_fraction);
 
   // Role machine.
   void SetRole(Role role);
@@ -282,7 +313,9 @@ class Agent {
   void StartObservation(const Detection& d, const PerceptionResult& p);
   void FinishObservation();  // plan known, back at cruise altitude
   void AbandonObservation();
-  void AnnounceOwn(ObjectId id, bool withdrawn);
+  void AnnounceOwn(ObjectId id, bool withdrawn, bool covered = false);
+  // Every constellation of own object `id` was captured.
+  void MarkCovered(ObjectId id);
   std::optional<ObjectId> Associate(const geo::Vec2& p) const;
 
   // Auctioneer helpers.
@@ -397,6 +430,10 @@ class Agent {
   std::map<ObjectId, KnownObject> known_;
   std::map<RequestId, ObjectId> adopt_requests_;  // Compute for orphans
   std::set<ObjectId> adopted_;  // orphans taken over (or being planned)
+  // Objects covered as this drone knows: its own books finished, and
+  // peers' announcements. The mission is done once it holds object_count.
+  std::set<ObjectId> covered_;
+  std::set<ObjectId> covered_own_;  // re-announced as covered
   std::optional<PerceptionResult> last_perception_;
 
   // Explore.

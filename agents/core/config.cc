@@ -113,6 +113,7 @@ absl::Status Config::Validate() const {
       {"service_retry_s", service_retry_s},
       {"item_timeout_s", item_timeout_s},
       {"stuck_s", stuck_s},
+      {"capture_check_timeout_s", capture_check_timeout_s},
   };
   for (const Named& n : positives) {
     if (absl::Status s = Positive(n.name, n.value); !s.ok()) return s;
@@ -121,6 +122,14 @@ absl::Status Config::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat(
         "separation_margin_m and load_per_item_s must be >= 0, got ",
         separation_margin_m, " and ", load_per_item_s));
+  }
+  if (object_count < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("object_count must be >= 0, got ", object_count));
+  }
+  if (max_capture_attempts < 1) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_capture_attempts must be >= 1, got ", max_capture_attempts));
   }
   if (share_min_items < 0) {
     return absl::InvalidArgumentError(

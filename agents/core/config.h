@@ -16,6 +16,10 @@ struct Config {
   int num_drones = 1;  // m; FP forms its fixed teams from it
   int k = 2;           // views per constellation
   Variant variant = Variant::kAD;
+  // p, the number of objects of interest, known a priori (Sec. 5.1): the
+  // drone reports its part done once its book shows this many objects
+  // covered. 0 = unknown: it never reports done.
+  int object_count = 0;
   uint64_t seed = 1;  // exploration randomness; mixed with id
 
   double tick_s = 0.05;  // simulated seconds per tick
@@ -37,6 +41,12 @@ struct Config {
   double lease_s = 15;             // a team's hold on its constellations, s
   double member_timeout_s = 8;     // a silent teammate is taken as failed, s
   double capture_lead_s = 1;       // capture tick this far after all are ready
+  // A team leader that has no member's own check of a capture this long
+  // after the capture tick counts the attempt as failed, s.
+  double capture_check_timeout_s = 3;
+  // Attempts at one constellation whose checks fail before the team gives
+  // it up (the auctioneer plans the wall again).
+  int max_capture_attempts = 3;
   // A team leader gives a constellation up that was not captured this long
   // after the team started on it (a viewpoint nobody can reach), s.
   double item_timeout_s = 240;

@@ -338,11 +338,17 @@ void FakeWorld::Step() {
     if (!frames.empty()) in.perception = frames.back();
     take_due(abstracts_[id], in.abstract_results);
     take_due(computes_[id], in.compute_results);
-    in.capture_results.swap(capture_results_[id]);
+    take_due(checks_[id], in.capture_checks);
+    in.shutters.swap(shutters_[id]);
     in.inbox = std::move(inbox[id]);
 
     TickOutput out = agents_[id]->Step(in);
     setpoints_[id] = out.setpoint;
+    if (out.done) {
+      done_.insert(id);
+    } else {
+      done_.erase(id);
+    }
     for (Envelope& e : out.outbox) {
       e.sent_tick = tick_;
       Route(e);
@@ -365,8 +371,30 @@ void FakeWorld::Step() {
       object_box_[r.object_id] = BoxOf(r.model.footprint);
       computes_[id].push_back({tick_ + options_.service_delay_ticks, res});
     }
-    if (out.capture)
+    if (out.capture) {
       groups[out.capture->group_id].push_back({id, *out.capture});
+      images_[id][out.capture->group_id] = {states_[id], *out.capture};
+      shutters_[id].push_back({out.capture->group_id, tick_});
+    }
+    // The drone's own check: the image shows the partition when the drone
+    // was at its viewpoint, facing it.
+    for (const CaptureCheckRequest& r : out.capture_check_requests) {
+      CaptureCheckResult res;
+      res.request_id = r.request_id;
+      res.group_id = r.group_id;
+      auto image = images_[id].find(r.group_id);
+      if (image != images_[id].end()) {
+        const Viewpoint& vp = image->second.command.viewpoint;
+        res.ok =
+            (image->second.state.position_m - vp.position_m).norm() <=
+                options_.capture_tolerance_m &&
+            std::abs(Wrap(image->second.state.yaw_rad - vp.yaw_rad)) <= 0.3 &&
+            !(fail_check && fail_check(id, image->second.command));
+        res.matched_fraction = res.ok ? 1 : 0;
+      }
+      failed_checks_ += !res.ok;
+      checks_[id].push_back({tick_ + 2, res});
+    }
   }
 
   // Simultaneous captures: k members, same tick, each at its viewpoint.
@@ -381,9 +409,6 @@ void FakeWorld::Step() {
       captured_[members.front().second.object_id].insert(
           members.front().second.partition_id);
     }
-    const bool complete = static_cast<int>(members.size()) == base_.k;
-    for (const auto& [id, c] : members)
-      capture_results_[id].push_back({group, ok, complete});
   }
 
   CheckInvariants();
@@ -438,6 +463,16 @@ int FakeWorld::covered_boxes() const {
     n += !boxes_[i].obstacle && covered.contains(static_cast<int>(i));
   }
   return n;
+}
+
+bool FakeWorld::AllDone() const {
+  bool any = false;
+  for (DroneId id = 1; id <= num_agents_; ++id) {
+    if (!states_.at(id).alive) continue;
+    any = true;
+    if (!done_.contains(id)) return false;
+  }
+  return any;
 }
 
 bool FakeWorld::AllCovered() const {

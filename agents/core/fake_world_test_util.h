@@ -66,6 +66,15 @@ class FakeWorld {
 
   // Returns true for an envelope to drop on its way to `to`.
   std::function<bool(const Envelope&, DroneId to)> drop;
+  // Returns true when drone `id`'s own check of its image of capture group
+  // `group` is to fail (as if the image did not show the partition).
+  std::function<bool(DroneId id, const CaptureCommand& capture)> fail_check;
+  // Own checks that failed so far (drone, group).
+  int failed_checks() const { return failed_checks_; }
+  // Drone `id` said done in its last step (TickOutput::done).
+  bool done(DroneId id) const { return done_.contains(id); }
+  // Every live agent said done in its last step.
+  bool AllDone() const;
 
   // Checks and results.
   int double_holdings() const { return double_holdings_; }
@@ -112,7 +121,15 @@ class FakeWorld {
       perceptions_;
   std::map<DroneId, std::vector<std::pair<int64_t, AbstractResult>>> abstracts_;
   std::map<DroneId, std::vector<std::pair<int64_t, ComputeResult>>> computes_;
-  std::map<DroneId, std::vector<CaptureResult>> capture_results_;
+  // Images the drones' shutters took: the drone's state and its command.
+  struct Image {
+    DroneState state;
+    CaptureCommand command;
+  };
+  std::map<DroneId, std::map<GroupId, Image>> images_;
+  std::map<DroneId, std::vector<Shutter>> shutters_;
+  std::map<DroneId, std::vector<std::pair<int64_t, CaptureCheckResult>>>
+      checks_;
 
   // Coverage truth: plans handed out per object id, captured partitions.
   std::map<ObjectId, ConstellationPlan> plans_;
@@ -123,7 +140,9 @@ class FakeWorld {
   int separation_violations_ = 0;
   int collisions_ = 0;
   int successful_captures_ = 0;
+  int failed_checks_ = 0;
   int64_t holding_ticks_ = 0;
+  std::set<DroneId> done_;
 };
 
 }  // namespace simcov::agent::testing

@@ -111,6 +111,9 @@ struct ObjectAnnouncement {
   double radius_m = 0;                     // extent estimate, m
   std::optional<geo::ObjectModel> model;   // once abstracted
   bool withdrawn = false;  // the announcer yields to an earlier announcement
+  // Every constellation of the object was captured, as the announcer's
+  // book shows (its teams' own checks of their captures).
+  bool covered = false;
 };
 
 // Lease renewal carried in an auctioneer's heartbeat. AD: `keep_items` > 0
@@ -164,11 +167,26 @@ struct CaptureAt {
   // With `skip`: surface points the team has seen near the given-up
   // viewpoints, m; the auctioneer's re-plan avoids them.
   std::vector<geo::Vec2> seen_points_m = {};
+  // Constellation `item_index` was captured at attempt `attempt`: every
+  // member's own check passed; members move on to the next one.
+  bool captured = false;
 };
 
-using Payload = std::variant<RoleRequest, RoleReply, ConstellationOffer, Bid,
-                             Decision, Ack, Confirm, Cancel, Release,
-                             ObjectAnnouncement, Heartbeat, Ready, CaptureAt>;
+// A member's own check of its image of a capture, to the team leader: it
+// was at its viewpoint at the shutter's tick and the image shows the
+// partition at the planned distance.
+struct CaptureCheck {
+  TeamId team_id = 0;
+  int item_index = 0;
+  int attempt = 0;
+  bool ok = false;
+  double matched_fraction = 0;  // partition samples the image showed, 0..1
+};
+
+using Payload =
+    std::variant<RoleRequest, RoleReply, ConstellationOffer, Bid, Decision, Ack,
+                 Confirm, Cancel, Release, ObjectAnnouncement, Heartbeat, Ready,
+                 CaptureAt, CaptureCheck>;
 
 // Name of the payload type, for per-type message counters.
 std::string_view PayloadName(const Payload& payload);

@@ -3,6 +3,10 @@
 // many seeds, with message loss and with a failing drone.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <set>
+#include <tuple>
+
 #include "agents/core/fake_world_test_util.h"
 
 namespace simcov::agent {
@@ -193,6 +197,112 @@ TEST(MissionFailureTest, FpFollowerOfAFailedLeaderExploresOn) {
   EXPECT_GT(flown, 20) << "from " << from.transpose();
   EXPECT_EQ(world.agent(2).role(), Role::kExplore);
   EXPECT_EQ(world.collisions(), 0);
+}
+
+// The drones end the mission themselves: each reports done once its book
+// shows every object (object_count, known a priori) covered, from its own
+// teams' checks and peers' announcements, never before the fake world's
+// truth says so, and all of them do.
+TEST(SelfJudgedMissionTest, DronesReportDoneOnceEveryObjectIsCovered) {
+  for (Variant variant :
+       {Variant::kAD, Variant::kOB, Variant::kSB, Variant::kFP}) {
+    Config c = SmallArea(variant, 2, 5);
+    c.object_count = 2;
+    FakeWorld world(WorldOptions{}, TwoBuildings(), c, 4, 4);
+    int early = 0;
+    while (world.time_s() < 1500 && !world.AllDone()) {
+      world.Step();
+      for (DroneId id = 1; id <= 4; ++id) {
+        early += world.done(id) && !world.AllCovered();
+      }
+    }
+    EXPECT_TRUE(world.AllDone()) << VariantName(variant);
+    EXPECT_TRUE(world.AllCovered()) << VariantName(variant);
+    EXPECT_EQ(early, 0) << VariantName(variant);
+    EXPECT_EQ(world.failed_checks(), 0) << VariantName(variant);
+    for (DroneId id = 1; id <= 4; ++id) {
+      EXPECT_EQ(world.agent(id).covered_objects(), 2) << "drone " << id;
+    }
+  }
+}
+
+// Without the object count a drone never says done.
+TEST(SelfJudgedMissionTest, UnknownObjectCountNeverEnds) {
+  FakeWorld world(WorldOptions{}, TwoBuildings(), SmallArea(Variant::kOB, 2, 5),
+                  4, 4);
+  RunMission(world, 1500);
+  ASSERT_TRUE(world.AllCovered());
+  for (int i = 0; i < 100; ++i) world.Step();
+  EXPECT_FALSE(world.AllDone());
+}
+
+// A member whose own image does not show the partition fails the attempt;
+// the leader asks for another one and the constellation is captured then.
+TEST(SelfJudgedMissionTest, AFailedOwnCheckIsRetried) {
+  Config c = SmallArea(Variant::kOB, 2, 5);
+  c.object_count = 2;
+  FakeWorld world(WorldOptions{}, TwoBuildings(), c, 4, 4);
+  // The first attempt of every constellation fails at the odd drones
+  // (group ids count attempts in their last 6 bits, MakeGroupId).
+  world.fail_check = [](DroneId id, const CaptureCommand& capture) {
+    return capture.group_id % 64 == 1 && id % 2 == 1;
+  };
+  while (world.time_s() < 2000 && !world.AllDone()) world.Step();
+  EXPECT_TRUE(world.AllDone());
+  EXPECT_TRUE(world.AllCovered());
+  EXPECT_GT(world.failed_checks(), 0);
+  EXPECT_EQ(world.double_holdings(), 0);
+}
+
+// The images of one wall never pass (say its surface is not where the
+// plan put it): its constellations are given up after max_capture_attempts
+// attempts and planned again, and in the end given up for good. Its object
+// is then not covered as the drones know it, and they never say done.
+TEST(SelfJudgedMissionTest, AWallWhoseImagesNeverPassIsNotClaimed) {
+  Config c = SmallArea(Variant::kOB, 2, 5);
+  c.object_count = 2;
+  c.max_capture_attempts = 2;
+  FakeWorld world(WorldOptions{}, TwoBuildings(), c, 4, 4);
+  // The south wall of the first building (y = 10).
+  world.fail_check = [](DroneId, const CaptureCommand& capture) {
+    for (const geo::Vec3& corner : capture.corners_m) {
+      if (std::abs(corner.y() - 10) > 0.5) return false;
+    }
+    return true;
+  };
+  int done_ticks = 0;
+  while (world.time_s() < 1500) {
+    world.Step();
+    done_ticks += world.AllDone();
+  }
+  EXPECT_GT(world.failed_checks(), 0);
+  EXPECT_EQ(done_ticks, 0);
+  for (DroneId id = 1; id <= 4; ++id) {
+    EXPECT_EQ(world.agent(id).covered_objects(), 1) << "drone " << id;
+  }
+}
+
+// Every member's check is lost the first time it is sent: members repeat
+// their checks and the mission still completes and ends.
+TEST(SelfJudgedMissionTest, LostChecksAreRepeated) {
+  Config c = SmallArea(Variant::kSB, 2, 5);
+  c.object_count = 2;
+  FakeWorld world(WorldOptions{}, TwoBuildings(), c, 4, 4);
+  std::set<std::tuple<DroneId, TeamId, int, int>> seen;
+  int dropped = 0;
+  world.drop = [&](const Envelope& e, DroneId) {
+    const auto* check = std::get_if<CaptureCheck>(&e.payload);
+    if (!check) return false;
+    const bool first =
+        seen.insert({e.from, check->team_id, check->item_index, check->attempt})
+            .second;
+    dropped += first;
+    return first;
+  };
+  while (world.time_s() < 1500 && !world.AllDone()) world.Step();
+  EXPECT_GT(dropped, 0);
+  EXPECT_TRUE(world.AllDone());
+  EXPECT_TRUE(world.AllCovered());
 }
 
 }  // namespace

@@ -97,8 +97,13 @@ struct Partition {
   int surface_index = 0;  // index of the wall in ObjectModel::walls
   PartitionKind kind = PartitionKind::kWall;
   // Counter-clockwise seen from outside, m.
+  // Corner partitions: the chord across the corner (its corners lie on
+  // the two walls), m.
   std::array<geo::Vec3, 4> corners_m{geo::Vec3::Zero(), geo::Vec3::Zero(),
                                      geo::Vec3::Zero(), geo::Vec3::Zero()};
+  // Corner partitions: the corner the chord folds around, m; the partition
+  // stands for the two planes from the chord's side edges to it.
+  std::optional<geo::Vec3> corner_vertex_m;
   std::vector<Viewpoint> viewpoints;  // k viewpoints, one per team member
 };
 
@@ -153,14 +158,30 @@ struct CaptureCommand {
   std::array<geo::Vec3, 4> corners_m{geo::Vec3::Zero(), geo::Vec3::Zero(),
                                      geo::Vec3::Zero(), geo::Vec3::Zero()};
   double planned_delta_px_per_m = 0;
+  std::optional<geo::Vec3> corner_vertex_m;  // corner partitions, m
   Viewpoint viewpoint;  // the pose this member was assigned
 };
-struct CaptureResult {
+// The drone's camera took the image of a capture: all its own sensing says
+// of the capture (the world's verdict stays with the world).
+struct Shutter {
   GroupId group_id = 0;
-  bool ok = false;  // the world accepted the group's simultaneous capture
-  // Every member submitted at that tick. A refusal of a complete group is
-  // the constellation's fault (geometry); an incomplete one is a member's.
-  bool complete = true;
+  int64_t tick = 0;  // tick the image was taken at
+};
+// The drone asks perception whether the image its shutter took shows the
+// partition at the planned distance.
+struct CaptureCheckRequest {
+  RequestId request_id = 0;
+  GroupId group_id = 0;
+  int64_t tick = 0;  // the shutter's tick
+  std::array<geo::Vec3, 4> corners_m{geo::Vec3::Zero(), geo::Vec3::Zero(),
+                                     geo::Vec3::Zero(), geo::Vec3::Zero()};
+  std::optional<geo::Vec3> corner_vertex_m;
+};
+struct CaptureCheckResult {
+  RequestId request_id = 0;
+  GroupId group_id = 0;
+  bool ok = false;  // the image shows the partition (false too on failure)
+  double matched_fraction = 0;  // partition samples the image showed, 0..1
 };
 
 // Motion setpoint for the world's flight controller.

@@ -20,6 +20,8 @@ v1::AssignedPartition PartitionToProto(const Partition& p) {
   out.set_surface_index(p.surface_index);
   out.set_kind(ToProto(p.kind));
   for (const geo::Vec3& c : p.corners_m) *out.add_corners() = ToProto(c);
+  if (p.corner_vertex_m)
+    *out.mutable_corner_vertex() = ToProto(*p.corner_vertex_m);
   for (const Viewpoint& v : p.viewpoints) {
     v1::Pose* pose = out.add_viewpoints();
     *pose->mutable_position() = ToProto(v.position_m);
@@ -40,6 +42,7 @@ absl::StatusOr<Partition> PartitionFromProto(const v1::AssignedPartition& p) {
   out.surface_index = p.surface_index();
   out.kind = FromProto(p.kind());
   for (int i = 0; i < 4; ++i) out.corners_m[i] = FromProto(p.corners(i));
+  if (p.has_corner_vertex()) out.corner_vertex_m = FromProto(p.corner_vertex());
   for (const v1::Pose& pose : p.viewpoints()) {
     out.viewpoints.push_back(
         Viewpoint{FromProto(pose.position()), pose.yaw(), pose.pitch()});
@@ -271,6 +274,7 @@ v1::Envelope ToProto(const Envelope& envelope, uint64_t seq) {
                    p->set_radius(m.radius_m);
                    if (m.model) *p->mutable_model() = ToProto(*m.model);
                    p->set_withdrawn(m.withdrawn);
+                   p->set_covered(m.covered);
                  },
                  [&](const Heartbeat& m) {
                    auto* p = out.mutable_heartbeat();
@@ -306,6 +310,15 @@ v1::Envelope ToProto(const Envelope& envelope, uint64_t seq) {
                    for (const geo::Vec2& q : m.seen_points_m) {
                      *p->add_seen_points() = ToProto(q);
                    }
+                   p->set_captured(m.captured);
+                 },
+                 [&](const CaptureCheck& m) {
+                   auto* p = out.mutable_capture_check();
+                   p->set_team_id(m.team_id);
+                   p->set_item_index(m.item_index);
+                   p->set_attempt(m.attempt);
+                   p->set_ok(m.ok);
+                   p->set_matched_fraction(m.matched_fraction);
                  },
              },
              envelope.payload);
@@ -407,6 +420,7 @@ absl::StatusOr<Envelope> FromProto(const v1::Envelope& e) {
       m.radius_m = p.radius();
       if (p.has_model()) m.model = FromProto(p.model());
       m.withdrawn = p.withdrawn();
+      m.covered = p.covered();
       out.payload = std::move(m);
       break;
     }
@@ -456,7 +470,20 @@ absl::StatusOr<Envelope> FromProto(const v1::Envelope& e) {
           SeenPoints(p.seen_points(), "capture_at", e);
       if (!points.ok()) return points.status();
       m.seen_points_m = std::move(*points);
+      m.captured = p.captured();
       out.payload = std::move(m);
+      break;
+    }
+    case v1::Envelope::kCaptureCheck: {
+      const auto& p = e.capture_check();
+      if (!(p.matched_fraction() >= 0 && p.matched_fraction() <= 1)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("capture_check from drone ", e.from(),
+                         ": matched_fraction must be in [0, 1], got ",
+                         p.matched_fraction()));
+      }
+      out.payload = CaptureCheck{p.team_id(), p.item_index(), p.attempt(),
+                                 p.ok(), p.matched_fraction()};
       break;
     }
     case v1::Envelope::PAYLOAD_NOT_SET:

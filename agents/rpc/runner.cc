@@ -260,6 +260,7 @@ class Runner {
   PerceptionResult FromReply(const v1::PerceiveReply& reply,
                              int64_t tick) const;
   AbstractResult CallAbstract(const AbstractRequest& request);
+  CaptureCheckResult CallCheckCapture(const CaptureCheckRequest& request);
   ComputeResult CallCompute(const ComputeRequest& request);
 
   RunnerOptions options_;
@@ -279,6 +280,7 @@ class Runner {
   std::vector<Pending<PerceptionResult>> perceptions_;
   std::vector<Pending<AbstractResult>> abstracts_;
   std::vector<Pending<ComputeResult>> computes_;
+  std::vector<Pending<CaptureCheckResult>> capture_checks_;
   std::map<RequestId, ObjectId> compute_objects_;
   std::set<RequestId> partial_computes_;  // plans of some walls only
   Timeline timeline_;
@@ -416,6 +418,42 @@ AbstractResult Runner::CallAbstract(const AbstractRequest& request) {
   return out;
 }
 
+CaptureCheckResult Runner::CallCheckCapture(
+    const CaptureCheckRequest& request) {
+  CaptureCheckResult out;
+  out.request_id = request.request_id;
+  out.group_id = request.group_id;
+  v1::CheckCaptureRequest proto;
+  proto.set_drone_id(options_.config.id);
+  proto.set_tick(static_cast<uint64_t>(request.tick));
+  for (const geo::Vec3& c : request.corners_m) {
+    *proto.add_partition() = ToProto(c);
+  }
+  if (request.corner_vertex_m) {
+    *proto.mutable_corner_vertex() = ToProto(*request.corner_vertex_m);
+  }
+  v1::CheckCaptureReply reply;
+  grpc::Status status = rpc::WithRetry([&] {
+    grpc::ClientContext context;
+    rpc::SetDeadline(context, Clock(options_.rpc_timeout_ms));
+    return perception_->CheckCapture(&context, proto, &reply);
+  });
+  if (!status.ok()) {
+    spdlog::warn("drone {}: CheckCapture(tick {}) failed: {}",
+                 options_.config.id, request.tick, status.error_message());
+    return out;  // not ok: the capture counts as failed
+  }
+  out.ok = reply.ok();
+  out.matched_fraction = reply.matched_fraction();
+  spdlog::debug(
+      "drone {}: own check of capture group {} at tick {}: {} ({:.2f} in "
+      "image, {:.2f} matched, depth error {:.2f} m)",
+      options_.config.id, request.group_id, request.tick,
+      reply.ok() ? "ok" : "failed", reply.in_image_fraction(),
+      reply.matched_fraction(), reply.median_depth_error_m());
+  return out;
+}
+
 ComputeResult Runner::CallCompute(const ComputeRequest& request) {
   ComputeResult out;
   out.request_id = request.request_id;
@@ -529,30 +567,10 @@ ComputeResult Runner::CallCompute(const ComputeRequest& request) {
     part.surface_index = static_cast<int>(p.surface());
     part.kind = FromProto(p.kind());
     for (int i = 0; i < 4; ++i) part.corners_m[i] = FromProto(p.corners(i));
-    if (part.kind == PartitionKind::kCorner) {
-      // The chord across a corner lies inside the building, hidden behind
-      // the two walls it stands for. What the rig captures is the corner
-      // seen through the chord: project the chord from the rig's centre
-      // onto the plane through the corner vertex parallel to it, which
-      // lies in front of both walls and spans the same rays.
-      geo::Vec3 rig = geo::Vec3::Zero();
-      for (const v1::Viewpoint& v : p.viewpoints()) {
-        rig += FromProto(v.pose().position());
-      }
-      rig /= p.viewpoints_size();
-      const geo::Vec3 vertex = FromProto(p.corner_vertex());
-      geo::Vec3 n = (part.corners_m[1] - part.corners_m[0])
-                        .cross(part.corners_m[3] - part.corners_m[0]);
-      if (n.norm() > 1e-9) {
-        n.normalize();
-        const double to_chord = n.dot(part.corners_m[0] - rig);
-        const double to_vertex = n.dot(vertex - rig);
-        if (std::abs(to_chord) > 1e-6 && to_vertex / to_chord > 0 &&
-            to_vertex / to_chord < 1) {
-          const double t = to_vertex / to_chord;
-          for (geo::Vec3& c : part.corners_m) c = rig + (c - rig) * t;
-        }
-      }
+    // A corner partition stands for the two walls between the chord's
+    // side edges and the corner (the world scores it so).
+    if (part.kind == PartitionKind::kCorner && p.has_corner_vertex()) {
+      part.corner_vertex_m = FromProto(p.corner_vertex());
     }
     for (const v1::Viewpoint& v : p.viewpoints()) {
       part.viewpoints.push_back(Viewpoint{FromProto(v.pose().position()),
@@ -638,6 +656,12 @@ void Runner::Dispatch(const TickOutput& out, int64_t tick) {
                           std::async(std::launch::async, [this, request] {
                             return CallAbstract(request);
                           })});
+  }
+  for (const CaptureCheckRequest& request : out.capture_check_requests) {
+    capture_checks_.push_back({tick + ticks(options_.capture_check_delay_s),
+                               std::async(std::launch::async, [this, request] {
+                                 return CallCheckCapture(request);
+                               })});
   }
   for (const ComputeRequest& request : out.compute_requests) {
     compute_objects_[request.request_id] = request.object_id;
@@ -738,7 +762,11 @@ v1::DriveCommand Runner::Command(const TickOutput& out, uint64_t tick,
     }
     c->set_delta_px_per_m(out.capture->planned_delta_px_per_m);
     c->set_k(options_.config.k);
+    if (out.capture->corner_vertex_m) {
+      *c->mutable_corner_vertex() = ToProto(*out.capture->corner_vertex_m);
+    }
   }
+  cmd.set_done(out.done);
   return cmd;
 }
 
@@ -784,6 +812,7 @@ void Runner::WriteReport(double end_s, const std::string& end_reason) {
   }
   report["objects"] = objects;
   report["captures"] = agent_ ? agent_->captures() : 0;
+  report["covered_objects"] = agent_ ? agent_->covered_objects() : 0;
   report["envelopes_rejected"] = envelopes_rejected_;
   const std::string tmp = options_.report_path + ".tmp";
   {
@@ -853,6 +882,12 @@ absl::Status Runner::Run() {
 
     Collect(abstracts_, tick, in.abstract_results);
     Collect(computes_, tick, in.compute_results);
+    Collect(capture_checks_, tick, in.capture_checks);
+    for (const v1::Shutter& s : obs.shutters()) {
+      int64_t group = 0;
+      if (!absl::SimpleAtoi(s.group_id(), &group)) continue;
+      in.shutters.push_back(Shutter{group, static_cast<int64_t>(s.tick())});
+    }
     TickOutput out = agent_->Step(in);
     Record(out, in);
     if (tick % 20 == 0) {
@@ -930,10 +965,12 @@ absl::Status RunnerOptions::Validate() const {
       return absl::InvalidArgumentError(absl::StrCat(name, " is required"));
     }
   }
-  if (!(abstract_delay_s >= 0) || !(compute_delay_s >= 0)) {
+  if (!(abstract_delay_s >= 0) || !(compute_delay_s >= 0) ||
+      !(capture_check_delay_s >= 0)) {
     return absl::InvalidArgumentError(
         absl::StrCat("service delays must be >= 0, got abstract ",
-                     abstract_delay_s, ", compute ", compute_delay_s));
+                     abstract_delay_s, ", compute ", compute_delay_s,
+                     ", capture check ", capture_check_delay_s));
   }
   return config.Validate();
 }

@@ -24,7 +24,8 @@ struct RunnerOptions {
   // agent, seconds (onboard computation time).
   double abstract_delay_s = 0.5;
   double compute_delay_s = 1.0;
-  uint64_t constellation_seed = 1;  // NSGA-II seed base, mixed per request
+  double capture_check_delay_s = 0.2;  // checking a capture's own image
+  uint64_t constellation_seed = 1;     // NSGA-II seed base, mixed per request
   int constellation_budget_generations = 0;  // 0 = service default
   int rpc_timeout_ms = 30000;  // deadline of each unary call, milliseconds
 
