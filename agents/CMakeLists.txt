@@ -12,3 +12,5 @@ target_link_libraries(simcov-agent PRIVATE simcov::agent_rpc simcov::rpc_common)
 
 simcov_add_test(agent_convert_test SOURCES rpc/convert_test.cc
                 LIBS simcov::agent_rpc)
+simcov_add_test(agent_truth_boundary_test SOURCES rpc/truth_boundary_test.cc
+                LIBS simcov::proto)
