@@ -1,8 +1,8 @@
 # simcov perception service: detection in depth frames and surface
 # abstraction (Sec. 4.5). core/ is plain C++; rpc/ and main.cc add gRPC.
 add_library(simcov_perception_core
-            core/abstraction.cc core/config.cc core/depth_frame.cc
-            core/detection.cc core/robust.cc)
+            core/abstraction.cc core/capture_check.cc core/config.cc
+            core/depth_frame.cc core/detection.cc core/robust.cc)
 add_library(simcov::perception_core ALIAS simcov_perception_core)
 target_link_libraries(
   simcov_perception_core PUBLIC simcov::geometry Eigen3::Eigen absl::status
@@ -30,6 +30,9 @@ target_link_libraries(simcov-perception PRIVATE simcov::perception_rpc
 simcov_add_test(perception_detection_test SOURCES core/detection_test.cc
                 LIBS simcov::perception_testing)
 simcov_add_test(perception_abstraction_test SOURCES core/abstraction_test.cc
+                LIBS simcov::perception_testing)
+simcov_add_test(perception_capture_check_test
+                SOURCES core/capture_check_test.cc
                 LIBS simcov::perception_testing)
 simcov_add_test(perception_service_test SOURCES rpc/perception_service_test.cc
                 LIBS simcov::perception_rpc simcov::perception_testing)

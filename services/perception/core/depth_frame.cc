@@ -92,6 +92,30 @@ double FrameGeometry::Range(int u, int v) const {
   return d;
 }
 
+double FrameGeometry::PlanarDepth(int u, int v) const {
+  const double d = frame_.depth_m[frame_.Index(u, v)];
+  if (frame_.depth_kind == DepthKind::kPlanar) return d;
+  return d / Ray(u, v).norm();
+}
+
+ImagePoint FrameGeometry::Project(const Vec3& point_m) const {
+  const Intrinsics& k = frame_.intrinsics;
+  const Vec3 rel = point_m - frame_.pose.position_m;
+  ImagePoint p;
+  p.depth_m = rel.dot(forward_);
+  // Points within a micrometre of the camera plane have no usable pixel.
+  p.in_front = p.depth_m > 1e-6;
+  if (!p.in_front) return p;
+  p.u_px = k.cx_px + k.focal_px * rel.dot(right_) / p.depth_m;
+  p.v_px = k.cy_px - k.focal_px * rel.dot(up_) / p.depth_m;
+  return p;
+}
+
+bool FrameGeometry::InImage(const ImagePoint& p) const {
+  return p.in_front && p.u_px >= 0 && p.u_px < frame_.intrinsics.width_px &&
+         p.v_px >= 0 && p.v_px < frame_.intrinsics.height_px;
+}
+
 double FrameGeometry::ColumnAngleRad(double u_edge) const {
   return -std::atan((u_edge - frame_.intrinsics.cx_px) /
                     frame_.intrinsics.focal_px);

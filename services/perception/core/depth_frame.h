@@ -77,6 +77,18 @@ struct DepthFrame {
   }
 };
 
+// Where a world point lands in a frame's image.
+struct ImagePoint {
+  // The point lies in front of the camera (positive depth); u_px and v_px
+  // are meaningless otherwise.
+  bool in_front = false;
+  // Continuous image coordinates: pixel (u, v) covers [u, u + 1) x
+  // [v, v + 1), its centre is (u + 0.5, v + 0.5), pixels.
+  double u_px = 0;
+  double v_px = 0;
+  double depth_m = 0;  // planar: distance along the optical axis, m
+};
+
 // Precomputed camera axes and per-pixel rays of one frame.
 class FrameGeometry {
  public:
@@ -90,6 +102,14 @@ class FrameGeometry {
   Vec3 Point(int u, int v) const;
   // Euclidean distance from the camera centre to the pixel's point, m.
   double Range(int u, int v) const;
+  // Distance of the pixel's point along the optical axis, m (the depth
+  // itself for kPlanar frames).
+  double PlanarDepth(int u, int v) const;
+  // The pinhole projection of `point_m` (world frame, m): the inverse of
+  // Point, Project(Point(u, v)) = (u + 0.5, v + 0.5, PlanarDepth(u, v)).
+  ImagePoint Project(const Vec3& point_m) const;
+  // Whether `p` lies in front of the camera and inside the image.
+  bool InImage(const ImagePoint& p) const;
   // Horizontal image-plane angle of column edge `u_edge` (0..width) from the
   // optical axis, radians, positive to the left (counter-clockwise).
   double ColumnAngleRad(double u_edge) const;
