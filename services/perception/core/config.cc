@@ -14,6 +14,10 @@ absl::Status Config::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("abstraction.", s.message()));
   }
+  if (absl::Status s = capture_check.Validate(); !s.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("capture_check.", s.message()));
+  }
   if (!std::isfinite(frame_max_range_m) || frame_max_range_m <= 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("frame_max_range_m must be > 0, got ", frame_max_range_m));

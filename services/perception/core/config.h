@@ -4,6 +4,7 @@
 
 #include "absl/status/status.h"
 #include "services/perception/core/abstraction.h"
+#include "services/perception/core/capture_check.h"
 #include "services/perception/core/detection.h"
 
 namespace simcov::perception {
@@ -11,6 +12,9 @@ namespace simcov::perception {
 struct Config {
   DetectionConfig detection;      // Perceive
   AbstractionConfig abstraction;  // Abstract
+  // CheckCapture; a request's depth_tolerance_m and min_fraction replace
+  // the defaults here unless 0.
+  CaptureCheckOptions capture_check;
   // Object pixels farther than this from the camera are left out when
   // Abstract back-projects frames fetched by tick, m (a wall-following drone
   // keeps a few metres from the wall; farther objects are other buildings).

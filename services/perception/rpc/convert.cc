@@ -152,4 +152,13 @@ void ToProto(const Abstraction& a, double simplify_tolerance_m,
   out->set_simplify_tolerance_m(simplify_tolerance_m);
 }
 
+void ToProto(const CaptureCheck& check, v1::CheckCaptureReply* out) {
+  out->set_ok(check.ok);
+  out->set_samples(static_cast<uint32_t>(check.samples));
+  out->set_in_image_fraction(check.in_image_fraction);
+  out->set_matched_fraction(check.matched_fraction);
+  out->set_median_depth_error_m(check.median_depth_error_m);
+  out->set_mean_distance_m(check.mean_distance_m);
+}
+
 }  // namespace simcov::perception

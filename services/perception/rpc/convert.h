@@ -4,6 +4,7 @@
 
 #include "absl/status/statusor.h"
 #include "services/perception/core/abstraction.h"
+#include "services/perception/core/capture_check.h"
 #include "services/perception/core/depth_frame.h"
 #include "services/perception/core/detection.h"
 #include "simcov/v1/perception.pb.h"
@@ -27,6 +28,7 @@ void ToProto(const DetectionResult& result, const DepthFrame& frame,
              v1::PerceiveReply* out);
 void ToProto(const Abstraction& abstraction, double simplify_tolerance_m,
              v1::AbstractReply* out);
+void ToProto(const CaptureCheck& check, v1::CheckCaptureReply* out);
 
 }  // namespace simcov::perception
 

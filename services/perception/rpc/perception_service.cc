@@ -8,6 +8,7 @@
 #include "services/common/queued_writer.h"
 #include "services/common/status.h"
 #include "services/perception/core/abstraction.h"
+#include "services/perception/core/capture_check.h"
 #include "services/perception/core/detection.h"
 #include "services/perception/rpc/convert.h"
 
@@ -132,6 +133,13 @@ grpc::Status PerceptionServiceImpl::Abstract(grpc::ServerContext*,
                                              const v1::AbstractRequest* request,
                                              v1::AbstractReply* reply) {
   return rpc::Guard("Abstract", [&] { return DoAbstract(*request, reply); });
+}
+
+grpc::Status PerceptionServiceImpl::CheckCapture(
+    grpc::ServerContext*, const v1::CheckCaptureRequest* request,
+    v1::CheckCaptureReply* reply) {
+  return rpc::Guard("CheckCapture",
+                    [&] { return DoCheckCapture(*request, reply); });
 }
 
 grpc::ServerWriteReactor<v1::PerceiveReply>* PerceptionServiceImpl::Subscribe(
@@ -331,6 +339,39 @@ absl::Status PerceptionServiceImpl::DoAbstract(
       perception::Abstract(samples, config_.abstraction);
   if (!abstraction.ok()) return abstraction.status();
   ToProto(*abstraction, config_.abstraction.simplify_tolerance_m, reply);
+  return absl::OkStatus();
+}
+
+absl::Status PerceptionServiceImpl::DoCheckCapture(
+    const v1::CheckCaptureRequest& request, v1::CheckCaptureReply* reply) {
+  if (request.drone_id() == 0) {
+    return absl::InvalidArgumentError("drone_id must be >= 1, got 0");
+  }
+  // The world has no "latest" capture image: the shutter's tick names it.
+  if (request.tick() == 0) {
+    return absl::InvalidArgumentError(
+        "tick must be the shutter's tick (Observation.shutters), got 0");
+  }
+  const std::vector<Vec3> partition = PointsFromProto(request.partition());
+  CaptureCheckOptions options = config_.capture_check;
+  if (request.depth_tolerance_m() != 0) {
+    options.depth_tolerance_m = request.depth_tolerance_m();
+  }
+  if (request.min_fraction() != 0) {
+    options.min_fraction = request.min_fraction();
+  }
+  // Checked before the image is fetched: a bad request is named even when
+  // the image is gone.
+  if (absl::Status s = ValidateCaptureCheck(partition, options); !s.ok()) {
+    return s;
+  }
+  absl::StatusOr<DepthFrame> image =
+      frames_->GetCapture(request.drone_id(), request.tick());
+  if (!image.ok()) return image.status();
+  absl::StatusOr<CaptureCheck> check =
+      CheckCaptureInFrame(*image, partition, options);
+  if (!check.ok()) return check.status();
+  ToProto(*check, reply);
   return absl::OkStatus();
 }
 

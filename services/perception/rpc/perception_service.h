@@ -1,8 +1,8 @@
 // simcov.v1.Perception over the perception core: validate, convert, call the
-// core, convert back, map the status. Thread-safe. Perceive and Abstract
-// are stateless; Subscribe keeps the subscribers, which OnFrame serves from
-// the frames a WorldFrameFeed follows (gRPC callback API: the feed's thread
-// queues each result on its subscriber's stream).
+// core, convert back, map the status. Thread-safe. Perceive, Abstract and
+// CheckCapture are stateless; Subscribe keeps the subscribers, which OnFrame
+// serves from the frames a WorldFrameFeed follows (gRPC callback API: the
+// feed's thread queues each result on its subscriber's stream).
 #ifndef SIMCOV_SERVICES_PERCEPTION_RPC_PERCEPTION_SERVICE_H_
 #define SIMCOV_SERVICES_PERCEPTION_RPC_PERCEPTION_SERVICE_H_
 
@@ -58,12 +58,17 @@ class PerceptionServiceImpl final
   grpc::Status Abstract(grpc::ServerContext* context,
                         const v1::AbstractRequest* request,
                         v1::AbstractReply* reply) override;
+  grpc::Status CheckCapture(grpc::ServerContext* context,
+                            const v1::CheckCaptureRequest* request,
+                            v1::CheckCaptureReply* reply) override;
 
  private:
   absl::Status DoPerceive(const v1::PerceiveRequest& request,
                           v1::PerceiveReply* reply);
   absl::Status DoAbstract(const v1::AbstractRequest& request,
                           v1::AbstractReply* reply);
+  absl::Status DoCheckCapture(const v1::CheckCaptureRequest& request,
+                              v1::CheckCaptureReply* reply);
 
   class Subscriber;
   // Perceives `frame` for its drone's subscribers and queues the results.

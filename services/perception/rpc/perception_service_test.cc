@@ -5,6 +5,8 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -18,7 +20,9 @@
 namespace simcov::perception {
 namespace {
 
-// Serves stored frames by (drone, tick); tick 0 is the latest.
+// Serves stored frames by (drone, tick), tick 0 the latest, and with
+// capture = true stored capture images by (drone, tick), apart from the
+// frames.
 class FakeWorld final : public v1::WorldDrive::Service {
  public:
   void Add(uint32_t drone, uint64_t tick, DepthFrame frame) {
@@ -27,10 +31,31 @@ class FakeWorld final : public v1::WorldDrive::Service {
     std::lock_guard<std::mutex> lock(mu_);
     frames_[{drone, tick}] = FrameToProto(frame);
   }
+  void AddCapture(uint32_t drone, uint64_t tick, DepthFrame image) {
+    image.drone_id = static_cast<int32_t>(drone);
+    image.tick = static_cast<int64_t>(tick);
+    std::lock_guard<std::mutex> lock(mu_);
+    captures_[{drone, tick}] = FrameToProto(image);
+  }
   grpc::Status GetDepthFrame(grpc::ServerContext*,
                              const v1::DepthFrameRequest* request,
                              v1::DepthFrame* reply) override {
     std::lock_guard<std::mutex> lock(mu_);
+    if (request->capture()) {
+      if (request->tick() == 0) {
+        return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                            "tick is required with capture");
+      }
+      auto it = captures_.find({request->drone_id(), request->tick()});
+      if (it == captures_.end()) {
+        return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                            "no capture image of drone " +
+                                std::to_string(request->drone_id()) +
+                                " at tick " + std::to_string(request->tick()));
+      }
+      *reply = it->second;
+      return grpc::Status::OK;
+    }
     auto it = frames_.end();
     if (request->tick() == 0) {
       for (auto f = frames_.begin(); f != frames_.end(); ++f) {
@@ -52,6 +77,7 @@ class FakeWorld final : public v1::WorldDrive::Service {
  private:
   std::mutex mu_;
   std::map<std::pair<uint32_t, uint64_t>, v1::DepthFrame> frames_;
+  std::map<std::pair<uint32_t, uint64_t>, v1::DepthFrame> captures_;
 };
 
 std::unique_ptr<grpc::Server> Serve(grpc::Service* service,
@@ -68,6 +94,26 @@ std::unique_ptr<grpc::Server> Serve(grpc::Service* service,
 
 const testing::Prism kLShape{
     {{0, 0}, {20, 0}, {20, 8}, {8, 8}, {8, 18}, {0, 18}}, 15};
+
+// A wall facing -x at x = 28 (y in [-20, 20], 20 m high) and a camera 20 m
+// in front of it at 6 m looking at it: the image spans y within +-11.5 m
+// and z in [-0.5, 12.5] on the wall.
+const testing::Scene kWallScene{{{geo::BoxFootprint({30, 0}, {4, 40}, 0), 20}}};
+const CameraPose kFacingWall{Vec3(8, 0, 6), 0, 0};
+
+// CheckCapture of the 10 x 6 m partition in the plane x = `x`, y in
+// [y - 5, y + 5], z in [3, 9], corners in order.
+v1::CheckCaptureRequest WallCheck(uint32_t drone, uint64_t tick, double x = 28,
+                                  double y = 0) {
+  v1::CheckCaptureRequest request;
+  request.set_drone_id(drone);
+  request.set_tick(tick);
+  for (const Vec3& c : {Vec3(x, y + 5, 3), Vec3(x, y - 5, 3), Vec3(x, y - 5, 9),
+                        Vec3(x, y + 5, 9)}) {
+    ToProto(c, request.add_partition());
+  }
+  return request;
+}
 
 class PerceptionServiceTest : public ::testing::Test {
  protected:
@@ -97,6 +143,12 @@ class PerceptionServiceTest : public ::testing::Test {
     grpc::ClientContext context;
     rpc::SetDeadline(context, std::chrono::seconds(30));
     return stub_->Abstract(&context, request, reply);
+  }
+  grpc::Status CheckCapture(const v1::CheckCaptureRequest& request,
+                            v1::CheckCaptureReply* reply) {
+    grpc::ClientContext context;
+    rpc::SetDeadline(context, std::chrono::seconds(10));
+    return stub_->CheckCapture(&context, request, reply);
   }
 
   // Renders the loop around `kLShape` and an ascent for drone 1 from tick
@@ -299,6 +351,104 @@ TEST_F(PerceptionServiceTest, WorldDownIsUnavailable) {
   v1::PerceiveReply reply;
   EXPECT_EQ(Perceive(request, &reply).error_code(),
             grpc::StatusCode::UNAVAILABLE);
+  v1::CheckCaptureRequest check = WallCheck(1, 5);
+  v1::CheckCaptureReply checked;
+  EXPECT_EQ(CheckCapture(check, &checked).error_code(),
+            grpc::StatusCode::UNAVAILABLE);
+}
+
+TEST_F(PerceptionServiceTest, CheckCaptureJudgesTheShuttersImage) {
+  // The capture image of drone 3 at tick 40: the wall 20 m ahead.
+  world_.AddCapture(3, 40, testing::Render(kWallScene, kFacingWall, {}));
+  v1::CheckCaptureRequest request = WallCheck(3, 40);
+  v1::CheckCaptureReply reply;
+  grpc::Status s = CheckCapture(request, &reply);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_TRUE(reply.ok());
+  EXPECT_GT(reply.samples(), 300u);
+  EXPECT_LE(reply.samples(), 400u);
+  EXPECT_DOUBLE_EQ(reply.in_image_fraction(), 1);
+  EXPECT_DOUBLE_EQ(reply.matched_fraction(), 1);
+  EXPECT_NEAR(reply.median_depth_error_m(), 0, 0.01);
+  EXPECT_NEAR(reply.mean_distance_m(), 20, 1e-6);
+
+  // The same partition planned 5 m in front of the wall: in view, not there.
+  v1::CheckCaptureRequest floating = WallCheck(3, 40, 23);
+  s = CheckCapture(floating, &reply);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_FALSE(reply.ok());
+  EXPECT_DOUBLE_EQ(reply.in_image_fraction(), 1);
+  EXPECT_DOUBLE_EQ(reply.matched_fraction(), 0);
+  EXPECT_NEAR(reply.median_depth_error_m(), 5, 0.01);
+  EXPECT_NEAR(reply.mean_distance_m(), 15, 1e-6);
+  // A tolerance beyond the offset accepts it.
+  floating.set_depth_tolerance_m(5.5);
+  ASSERT_TRUE(CheckCapture(floating, &reply).ok());
+  EXPECT_TRUE(reply.ok());
+
+  // Half the partition out of view: fails at the default 0.9, passes when
+  // the request asks for less.
+  v1::CheckCaptureRequest aside = WallCheck(3, 40, 28, 11.5);
+  ASSERT_TRUE(CheckCapture(aside, &reply).ok());
+  EXPECT_FALSE(reply.ok());
+  EXPECT_NEAR(reply.in_image_fraction(), 0.505, 0.03);  // y < 11.55 m
+  aside.set_min_fraction(0.45);
+  ASSERT_TRUE(CheckCapture(aside, &reply).ok());
+  EXPECT_TRUE(reply.ok());
+
+  // Only capture images count: a camera-rate frame at a tick is not one.
+  world_.Add(3, 41, testing::Render(kWallScene, kFacingWall, {}));
+  s = CheckCapture(WallCheck(3, 41), &reply);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_NE(s.error_message().find("GetDepthFrame(drone 3, tick 41, capture)"),
+            std::string::npos)
+      << s.error_message();
+  EXPECT_EQ(CheckCapture(WallCheck(9, 40), &reply).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(PerceptionServiceTest, BadCheckCaptureRequestsAreNamed) {
+  // Named before the image is fetched: none is stored here.
+  auto expect_named = [&](const v1::CheckCaptureRequest& request,
+                          const std::string& field) {
+    v1::CheckCaptureReply reply;
+    const grpc::Status s = CheckCapture(request, &reply);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << field;
+    EXPECT_NE(s.error_message().find(field), std::string::npos)
+        << s.error_message();
+  };
+  expect_named(WallCheck(0, 40), "drone_id must be >= 1, got 0");
+  expect_named(WallCheck(3, 0), "tick must be the shutter's tick");
+  v1::CheckCaptureRequest r = WallCheck(3, 40);
+  r.mutable_partition()->RemoveLast();
+  expect_named(r, "partition must have 4 corners, got 3");
+  r = WallCheck(3, 40);
+  r.mutable_partition(1)->set_z(std::nan(""));
+  expect_named(r, "partition[1] must be finite");
+  r = WallCheck(3, 40);
+  r.mutable_partition(2)->set_x(29);
+  expect_named(r, "planar parallelogram");
+  r = WallCheck(3, 40);
+  for (v1::Vec3& p : *r.mutable_partition()) p.set_z(p.z() > 5 ? 3.05 : 3);
+  expect_named(r, "partition sides must be >= 0.1 m");
+  r = WallCheck(3, 40);
+  r.set_depth_tolerance_m(-0.5);
+  expect_named(r, "depth_tolerance_m must be finite and >= 0, got -0.5");
+  r.set_depth_tolerance_m(std::numeric_limits<double>::infinity());
+  expect_named(r, "depth_tolerance_m");
+  r = WallCheck(3, 40);
+  r.set_min_fraction(1.2);
+  expect_named(r, "min_fraction must be in [0, 1], got 1.2");
+  r.set_min_fraction(-0.1);
+  expect_named(r, "min_fraction");
+  r.set_min_fraction(std::nan(""));
+  expect_named(r, "min_fraction");
+
+  // A malformed image from the world is named, not crashed on.
+  DepthFrame broken = testing::Render(kWallScene, kFacingWall, {});
+  broken.pixel_class.resize(10);
+  world_.AddCapture(3, 40, broken);
+  expect_named(WallCheck(3, 40), "pixel_class");
 }
 
 TEST_F(PerceptionServiceTest, AbstractFromFramesFetchedByTick) {

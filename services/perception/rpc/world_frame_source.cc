@@ -15,9 +15,21 @@ WorldFrameSource::WorldFrameSource(std::shared_ptr<grpc::Channel> channel,
 
 absl::StatusOr<DepthFrame> WorldFrameSource::GetFrame(uint32_t drone_id,
                                                       uint64_t tick) {
+  return Fetch(drone_id, tick, false);
+}
+
+absl::StatusOr<DepthFrame> WorldFrameSource::GetCapture(uint32_t drone_id,
+                                                        uint64_t tick) {
+  return Fetch(drone_id, tick, true);
+}
+
+absl::StatusOr<DepthFrame> WorldFrameSource::Fetch(uint32_t drone_id,
+                                                   uint64_t tick,
+                                                   bool capture) {
   v1::DepthFrameRequest request;
   request.set_drone_id(drone_id);
   request.set_tick(tick);
+  request.set_capture(capture);
   v1::DepthFrame reply;
   const grpc::Status status = rpc::WithRetry([&] {
     grpc::ClientContext context;
@@ -26,9 +38,10 @@ absl::StatusOr<DepthFrame> WorldFrameSource::GetFrame(uint32_t drone_id,
   });
   if (!status.ok()) {
     const absl::Status s = rpc::FromGrpcStatus(status);
-    return absl::Status(s.code(),
-                        absl::StrCat("world GetDepthFrame(drone ", drone_id,
-                                     ", tick ", tick, "): ", s.message()));
+    return absl::Status(
+        s.code(),
+        absl::StrCat("world GetDepthFrame(drone ", drone_id, ", tick ", tick,
+                     capture ? ", capture" : "", "): ", s.message()));
   }
   return FrameFromProto(reply);
 }

@@ -1,4 +1,5 @@
-// FrameSource backed by the world service (WorldDrive.GetDepthFrame), and
+// FrameSource backed by the world service (WorldDrive.GetDepthFrame, for
+// frames and capture images), and
 // the feed of every frame the world renders (WorldDrive.WatchFrames).
 #ifndef SIMCOV_SERVICES_PERCEPTION_RPC_WORLD_FRAME_SOURCE_H_
 #define SIMCOV_SERVICES_PERCEPTION_RPC_WORLD_FRAME_SOURCE_H_
@@ -26,8 +27,14 @@ class WorldFrameSource final : public FrameSource {
 
   absl::StatusOr<DepthFrame> GetFrame(uint32_t drone_id,
                                       uint64_t tick) override;
+  absl::StatusOr<DepthFrame> GetCapture(uint32_t drone_id,
+                                        uint64_t tick) override;
 
  private:
+  // GetDepthFrame(drone_id, tick, capture).
+  absl::StatusOr<DepthFrame> Fetch(uint32_t drone_id, uint64_t tick,
+                                   bool capture);
+
   std::unique_ptr<v1::WorldDrive::Stub> stub_;
   std::chrono::milliseconds timeout_;
 };
