@@ -67,11 +67,35 @@ absl::Status ValidateCaptureCheck(const std::vector<Vec3>& partition,
   return options.Validate();
 }
 
+Vec3 FoldOntoCorner(const std::vector<Vec3>& partition,
+                    const Vec3& corner_vertex, double s, double t) {
+  const Vec3& origin = partition[0];
+  const Vec3 u = partition[1] - origin;
+  const Vec3 v = partition[3] - origin;
+  // The vertex's place along the chord, and the vertex line at height t.
+  const double s_vertex =
+      std::clamp((corner_vertex - origin).dot(u) / u.squaredNorm(), 0.0, 1.0);
+  const double t_vertex = (corner_vertex - origin).dot(v) / v.squaredNorm();
+  const Vec3 on_line = corner_vertex + (t - t_vertex) * v;
+  const Vec3 left = origin + t * v;
+  const Vec3 right = origin + u + t * v;
+  if (s <= s_vertex) {
+    return s_vertex > 0 ? left + (on_line - left) * (s / s_vertex) : on_line;
+  }
+  return on_line + (right - on_line) * ((s - s_vertex) / (1 - s_vertex));
+}
+
 absl::StatusOr<CaptureCheck> CheckCaptureInFrame(
     const DepthFrame& frame, const std::vector<Vec3>& partition,
-    const CaptureCheckOptions& options) {
+    const CaptureCheckOptions& options,
+    const std::optional<Vec3>& corner_vertex) {
   if (absl::Status s = ValidateCaptureCheck(partition, options); !s.ok()) {
     return s;
+  }
+  if (corner_vertex && !corner_vertex->allFinite()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("corner_vertex must be finite, got (", corner_vertex->x(),
+                     ", ", corner_vertex->y(), ", ", corner_vertex->z(), ")"));
   }
   if (absl::Status s = frame.Validate(); !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("frame.", s.message()));
@@ -109,8 +133,10 @@ absl::StatusOr<CaptureCheck> CheckCaptureInFrame(
   double depth_sum = 0;
   for (int j = 0; j < n_v; ++j) {
     for (int i = 0; i < n_u; ++i) {
-      const Vec3 sample =
-          origin + u * ((i + 0.5) / n_u) + v * ((j + 0.5) / n_v);
+      const double s = (i + 0.5) / n_u, t = (j + 0.5) / n_v;
+      const Vec3 sample = corner_vertex
+                              ? FoldOntoCorner(partition, *corner_vertex, s, t)
+                              : origin + u * s + v * t;
       const ImagePoint p = geometry.Project(sample);
       ++check.samples;
       depth_sum += p.depth_m;

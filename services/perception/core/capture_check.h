@@ -9,6 +9,7 @@
 #ifndef SIMCOV_SERVICES_PERCEPTION_CORE_CAPTURE_CHECK_H_
 #define SIMCOV_SERVICES_PERCEPTION_CORE_CAPTURE_CHECK_H_
 
+#include <optional>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -67,6 +68,16 @@ struct CaptureCheck {
 absl::Status ValidateCaptureCheck(const std::vector<Vec3>& partition,
                                   const CaptureCheckOptions& options);
 
+// A corner partition's partition is the chord across the corner (its side
+// edges lie on the two walls); it stands for the two planes from those side
+// edges to the vertex line, the line through `corner_vertex` parallel to
+// the side edges. Maps a point of the chord rectangle, at (s, t) in [0, 1]^2
+// along (1 - 0) and (3 - 0), onto that folded surface: the part before the
+// vertex's place along the chord onto the first plane, the rest onto the
+// second. REQUIRES: `partition` passes ValidateCaptureCheck.
+Vec3 FoldOntoCorner(const std::vector<Vec3>& partition,
+                    const Vec3& corner_vertex, double s, double t);
+
 // Checks `partition` (4 corners, world frame, m) against `frame`, the image
 // a shutter took. Samples lie at the centres of an nu x nv grid over the
 // partition (deterministic: the same input gives the same samples); a
@@ -74,9 +85,12 @@ absl::Status ValidateCaptureCheck(const std::vector<Vec3>& partition,
 // when its pixel has a return whose planar depth is within the tolerance of
 // the sample's planar depth. INVALID_ARGUMENT for what ValidateCaptureCheck
 // refuses and for a malformed frame ("frame." and the field).
+// With `corner_vertex`, the samples are folded onto the corner's two planes
+// (FoldOntoCorner); the vertex must be finite.
 absl::StatusOr<CaptureCheck> CheckCaptureInFrame(
     const DepthFrame& frame, const std::vector<Vec3>& partition,
-    const CaptureCheckOptions& options);
+    const CaptureCheckOptions& options,
+    const std::optional<Vec3>& corner_vertex = std::nullopt);
 
 }  // namespace simcov::perception
 

@@ -286,5 +286,37 @@ TEST(CaptureCheck, BadInputIsNamed) {
   ExpectNamed(broken, good, options, "frame.depth_m");
 }
 
+// A corner partition: the chord across the south-west corner of a block,
+// with the corner's vertex. The check samples the two walls the partition
+// stands for and passes; the bare chord lies inside the block, behind the
+// walls, and fails.
+TEST(CaptureCheck, CornerPartitionIsCheckedOnItsTwoWalls) {
+  const Prism block{geo::BoxFootprint({30, 0}, {10, 10}, 0), 12};
+  const Vec3 vertex(25, -5, 6);
+  const std::vector<Vec3> chord = {Vec3(25, -2, 3), Vec3(28, -5, 3),
+                                   Vec3(28, -5, 9), Vec3(25, -2, 9)};
+  const Vec3 camera = vertex + 14 * Vec3(-M_SQRT1_2, -M_SQRT1_2, 0);
+  const CameraPose pose{camera, M_PI / 4, 0};
+  const DepthFrame frame = Render(Scene{{block}}, pose, {});
+  absl::StatusOr<CaptureCheck> folded =
+      CheckCaptureInFrame(frame, chord, {}, vertex);
+  ASSERT_TRUE(folded.ok()) << folded.status();
+  EXPECT_TRUE(folded->ok);
+  EXPECT_GE(folded->matched_fraction, 0.95);
+  EXPECT_NEAR(folded->median_depth_error_m, 0, 0.05);
+  const CaptureCheck bare = MustCheck(frame, chord);
+  EXPECT_FALSE(bare.ok);
+  EXPECT_LT(bare.median_depth_error_m, -0.5);  // the walls stand in front
+
+  // The fold maps the chord's side edges to themselves and the vertex's
+  // place along the chord to the vertex line.
+  EXPECT_LT((FoldOntoCorner(chord, vertex, 0, 0) - chord[0]).norm(), 1e-9);
+  EXPECT_LT((FoldOntoCorner(chord, vertex, 1, 1) - chord[2]).norm(), 1e-9);
+  EXPECT_LT((FoldOntoCorner(chord, vertex, 0.5, 0.5) - vertex).norm(), 1e-9);
+
+  EXPECT_FALSE(
+      CheckCaptureInFrame(frame, chord, {}, Vec3(25, std::nan(""), 6)).ok());
+}
+
 }  // namespace
 }  // namespace simcov::perception

@@ -368,8 +368,14 @@ absl::Status PerceptionServiceImpl::DoCheckCapture(
   absl::StatusOr<DepthFrame> image =
       frames_->GetCapture(request.drone_id(), request.tick());
   if (!image.ok()) return image.status();
+  std::optional<Vec3> corner_vertex;
+  if (request.has_corner_vertex()) {
+    corner_vertex =
+        Vec3(request.corner_vertex().x(), request.corner_vertex().y(),
+             request.corner_vertex().z());
+  }
   absl::StatusOr<CaptureCheck> check =
-      CheckCaptureInFrame(*image, partition, options);
+      CheckCaptureInFrame(*image, partition, options, corner_vertex);
   if (!check.ok()) return check.status();
   ToProto(*check, reply);
   return absl::OkStatus();
