@@ -40,6 +40,15 @@ int main(int argc, char** argv) {
                  "p, objects of interest known a priori: the drone reports "
                  "done once it knows this many covered (0 = never)")
       ->capture_default_str();
+  std::string end = "covered";
+  app.add_option("--end", end,
+                 "covered: done once p objects are covered; explored: and "
+                 "the area explored as far as the drone knows")
+      ->capture_default_str();
+  app.add_option("--explored-fraction", config.explored_fraction_done,
+                 "with --end explored: the fraction of the area that counts "
+                 "as explored")
+      ->capture_default_str();
   app.add_option("--area-x", area_x_m, "area size along x, metres (centred)")
       ->capture_default_str();
   app.add_option("--area-y", area_y_m, "area size along y, metres (centred)")
@@ -84,6 +93,14 @@ int main(int argc, char** argv) {
                  variant.c_str());
     return 2;
   }
+  if (end != "covered" && end != "explored") {
+    std::fprintf(stderr,
+                 "simcov-agent: --end must be 'covered' or 'explored', got "
+                 "'%s'\n",
+                 end.c_str());
+    return 2;
+  }
+  config.end_explored = end == "explored";
   if (!(area_x_m > 0) || !(area_y_m > 0)) {
     std::fprintf(
         stderr, "simcov-agent: --area-x and --area-y must be > 0, got %g, %g\n",

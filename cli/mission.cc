@@ -342,12 +342,10 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
   load.mutable_config()->set_max_sim_time_s(o.max_sim_time_s);
   load.mutable_config()->set_covered_fraction_done(o.covered_fraction);
   // The drones end a mission themselves (every live drone reports done once
-  // its book shows the scenario's p objects covered, Sec. 5.1); the world
-  // only scores. The explored end has no drone-side judgement yet, so the
-  // world ends it on its truth.
-  load.mutable_config()->set_mission_end(
-      o.end == "explored" ? v1::MISSION_END_COVERED_AND_EXPLORED
-                          : v1::MISSION_END_AGENTS_DONE);
+  // its book shows the scenario's p objects covered, Sec. 5.1, and with the
+  // explored end once it also knows the area explored); the world only
+  // scores.
+  load.mutable_config()->set_mission_end(v1::MISSION_END_AGENTS_DONE);
   absl::StatusOr<v1::ScenarioSummary> summary =
       Call<v1::LoadScenarioRequest, v1::ScenarioSummary>(
           admin.get(), &v1::WorldAdmin::Stub::LoadScenario, load);
@@ -374,6 +372,8 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
                  absl::StrCat(o.seed),
                  "--objects",
                  absl::StrCat(summary->object_count()),
+                 "--end",
+                 o.end,
                  "--constellation-seed",
                  absl::StrCat(o.seed),
                  "--area-x",
@@ -501,18 +501,31 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
   for (const v1::ObjectCoverage& c : coverage->objects()) {
     all_covered = all_covered && c.complete();
   }
+  // The drones ended it (every live drone said done), or the time limit
+  // did; the truth alone says whether it is completed.
+  if (stats.agents_done_at_s() >= 0) {
+    record.agents_done_at_s = stats.agents_done_at_s();
+  }
   record.completed = failure.empty() && all_covered;
   record.status = !failure.empty()   ? storage::MissionStatus::kFailed
                   : record.completed ? storage::MissionStatus::kCompleted
-                                     : storage::MissionStatus::kTimeLimit;
+                  : record.agents_done_at_s
+                      ? storage::MissionStatus::kIncompleteCoverage
+                      : storage::MissionStatus::kTimeLimit;
   if (!failure.empty()) spdlog::error("mission failed: {}", failure);
   record.collisions = stats.collisions() + stats.drone_collisions();
+  record.collision_s = stats.collision_time_s();
   record.separation_violations = stats.separation_violations();
+  record.object_distance_violations = stats.object_distance_violations();
   record.wall_time_s = wall_s;
   record.sim_speed_factor = wall_s > 0 ? record.mission_time_s / wall_s : 0;
 
-  double delta_sum = 0;
-  int delta_n = 0;
+  // δ achieved on the true surfaces (the world's scoring), and the plan's.
+  if (coverage->covered_area_m2() > 0) {
+    record.mean_delta_px_per_m = coverage->mean_delta_px_per_m();
+  }
+  double planned_sum = 0;
+  int planned_n = 0;
   for (const v1::CaptureResult& c : captures->groups()) {
     storage::Capture capture;
     absl::SimpleAtoi(c.group_id(), &capture.group_id);
@@ -526,13 +539,13 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
                                         c.partition(i).z()};
     }
     capture.object_id = c.object_id();
-    if (capture.valid && c.achieved_delta_px_per_m() > 0) {
-      delta_sum += c.achieved_delta_px_per_m();
-      ++delta_n;
+    if (capture.valid && c.planned_delta_px_per_m() > 0) {
+      planned_sum += c.planned_delta_px_per_m();
+      ++planned_n;
     }
     record.captures.push_back(std::move(capture));
   }
-  if (delta_n > 0) record.mean_delta_px_per_m = delta_sum / delta_n;
+  if (planned_n > 0) record.planned_delta_px_per_m = planned_sum / planned_n;
 
   // Agents' own accounts: roles, and detection / readiness of objects,
   // associated with the true objects by position.
@@ -678,24 +691,30 @@ std::string FormatSummary(const storage::MissionRecord& r) {
   absl::StrAppendFormat(
       &out, "mission %s  scenario %s  variant %s  k=%d  m=%d  seed %d\n", r.uid,
       r.scenario, storage::VariantName(r.variant), r.k, r.drones, r.seed);
-  absl::StrAppendFormat(
-      &out,
-      "status %s  mission time %.1f s  coverage %.1f %%  mean delta %s px/m\n",
-      storage::MissionStatusName(r.status), r.mission_time_s,
-      100 * r.coverage_fraction,
-      r.mean_delta_px_per_m ? absl::StrFormat("%.1f", *r.mean_delta_px_per_m)
-                            : std::string("-"));
-  absl::StrAppendFormat(
-      &out,
-      "collisions %d  separation violations %d  messages %d sent / %d "
-      "delivered / %d dropped\n",
-      r.collisions, r.separation_violations, r.messages.sent,
-      r.messages.delivered, r.messages.dropped);
-  absl::StrAppendFormat(&out, "wall time %.2f s  speed %.0fx real time\n\n",
-                        r.wall_time_s, r.sim_speed_factor);
   auto opt = [](const std::optional<double>& v) {
     return v ? absl::StrFormat("%.1f", *v) : std::string("-");
   };
+  absl::StrAppendFormat(
+      &out,
+      "status %s  mission time %.1f s  drones done at %s s  coverage %.1f %%\n",
+      storage::MissionStatusName(r.status), r.mission_time_s,
+      opt(r.agents_done_at_s), 100 * r.coverage_fraction);
+  absl::StrAppendFormat(&out,
+                        "delta achieved on the true surfaces %s px/m, "
+                        "planned %s px/m\n",
+                        opt(r.mean_delta_px_per_m),
+                        opt(r.planned_delta_px_per_m));
+  absl::StrAppendFormat(
+      &out,
+      "collisions %d (%.1f s in contact)  separation violations %d  "
+      "object-distance violations %d\n",
+      r.collisions, r.collision_s, r.separation_violations,
+      r.object_distance_violations);
+  absl::StrAppendFormat(&out, "messages %d sent / %d delivered / %d dropped\n",
+                        r.messages.sent, r.messages.delivered,
+                        r.messages.dropped);
+  absl::StrAppendFormat(&out, "wall time %.2f s  speed %.0fx real time\n\n",
+                        r.wall_time_s, r.sim_speed_factor);
   absl::StrAppendFormat(&out, "%-16s %10s %10s %10s\n", "object", "detected",
                         "ready", "covered");
   for (const storage::ObjectTimes& o : r.objects) {

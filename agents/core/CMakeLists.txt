@@ -4,6 +4,7 @@ add_library(simcov_agent_core
   agent.cc
   allocation.cc
   config.cc
+  explored_map.cc
   explorer.cc
   navigation.cc
 )
@@ -13,6 +14,8 @@ target_link_libraries(simcov_agent_core
   PRIVATE absl::strings)
 
 simcov_add_test(agent_core_explorer_test SOURCES explorer_test.cc
+                LIBS simcov::agent_core)
+simcov_add_test(agent_core_explored_map_test SOURCES explored_map_test.cc
                 LIBS simcov::agent_core)
 simcov_add_test(agent_core_navigation_test SOURCES navigation_test.cc
                 LIBS simcov::agent_core)

@@ -128,7 +128,8 @@ Agent::Agent(const Config& config)
                                 .border_margin_m = config.border_margin_m,
                                 .min_leg_m = config.min_leg_m},
                 config.seed * 0x9E3779B97F4A7C15ULL +
-                    static_cast<uint64_t>(config.id)) {}
+                    static_cast<uint64_t>(config.id)),
+      explored_(config.area_min_m, config.area_max_m, config.explored_cell_m) {}
 
 // ---------------------------------------------------------------------------
 // Step
@@ -189,7 +190,9 @@ TickOutput Agent::Step(const TickInput& in) {
     last_perceive_tick_ = tick_;
   }
   out.done = config_.object_count > 0 &&
-             static_cast<int>(covered_.size()) >= config_.object_count;
+             static_cast<int>(covered_.size()) >= config_.object_count &&
+             (!config_.end_explored ||
+              explored_.Fraction() >= config_.explored_fraction_done);
   out_ = nullptr;
   return out;
 }
@@ -547,6 +550,7 @@ void Agent::OnAnnouncement(DroneId from, const ObjectAnnouncement& m) {
 }
 
 void Agent::OnHeartbeat(DroneId from, const Heartbeat& m) {
+  if (config_.end_explored && !m.explored.empty()) explored_.Merge(m.explored);
   Peer& peer = peers_[from];
   peer.position_m = m.position_m;
   peer.velocity_mps = m.velocity_mps;
@@ -805,6 +809,18 @@ std::optional<ObjectId> Agent::Associate(const geo::Vec2& p) const {
 
 void Agent::HandlePerception(const PerceptionResult& p) {
   last_perception_ = p;
+  if (config_.end_explored) {
+    CameraView view;
+    view.position_m = p.camera_position_m;
+    view.yaw_rad = p.camera_yaw_rad;
+    view.pitch_rad = p.camera_pitch_rad;
+    view.hfov_rad =
+        2 * std::atan(config_.camera_width_px / 2 / config_.camera_focal_px);
+    view.vfov_rad =
+        2 * std::atan(config_.camera_height_px / 2 / config_.camera_focal_px);
+    view.range_m = config_.camera_range_m;
+    explored_.MarkView(view);
+  }
   std::vector<const Detection*> objects;
   for (const Detection& d : p.detections) {
     if (d.distance_m > config_.detection_range_m ||
@@ -2493,6 +2509,7 @@ void Agent::MaybeHeartbeat() {
       }
     }
     h.team_items = h.in_team ? team_->limit : 0;
+    if (config_.end_explored) h.explored = explored_.bits();
     Broadcast(h, /*loopback=*/false);
     last_heartbeat_tick_ = tick_;
   }

@@ -24,6 +24,7 @@
 #include "absl/status/statusor.h"
 #include "agents/core/allocation.h"
 #include "agents/core/config.h"
+#include "agents/core/explored_map.h"
 #include "agents/core/explorer.h"
 #include "agents/core/messages.h"
 #include "agents/core/navigation.h"
@@ -98,6 +99,8 @@ class Agent {
   int captures() const { return captures_; }
   // Objects this drone knows to be covered (own and announced).
   int covered_objects() const { return static_cast<int>(covered_.size()); }
+  // Fraction of the area this drone knows to be seen (explored end only).
+  double explored_fraction() const { return explored_.Fraction(); }
   // Where the drone last planned to fly to (for logs), m.
   const geo::Vec3& nav_target() const { return nav_target_; }
   int64_t tick() const { return tick_; }
@@ -407,6 +410,8 @@ class Agent {
 
   Config config_;
   Explorer explorer_;
+  // With the explored end: the ground this drone and its peers have seen.
+  ExploredMap explored_;
   ObstacleMap obstacles_;
   // With keep_clear_of_seen_surfaces: what the camera saw of buildings
   // nobody had modelled, at every height (roofs below the flight level).

@@ -114,6 +114,10 @@ absl::Status Config::Validate() const {
       {"item_timeout_s", item_timeout_s},
       {"stuck_s", stuck_s},
       {"capture_check_timeout_s", capture_check_timeout_s},
+      {"explored_cell_m", explored_cell_m},
+      {"camera_width_px", camera_width_px},
+      {"camera_height_px", camera_height_px},
+      {"camera_range_m", camera_range_m},
   };
   for (const Named& n : positives) {
     if (absl::Status s = Positive(n.name, n.value); !s.ok()) return s;
@@ -126,6 +130,11 @@ absl::Status Config::Validate() const {
   if (object_count < 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("object_count must be >= 0, got ", object_count));
+  }
+  if (!(explored_fraction_done >= 0 && explored_fraction_done <= 1)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("explored_fraction_done must be in [0, 1], got ",
+                     explored_fraction_done));
   }
   if (max_capture_attempts < 1) {
     return absl::InvalidArgumentError(absl::StrCat(

@@ -20,7 +20,13 @@ struct Config {
   // drone reports its part done once its book shows this many objects
   // covered. 0 = unknown: it never reports done.
   int object_count = 0;
-  uint64_t seed = 1;  // exploration randomness; mixed with id
+  // The explored end (Sec. 3): the drone also needs the area explored, as
+  // far as it knows (its ExploredMap, shared in heartbeats), to this
+  // fraction before it reports done.
+  bool end_explored = false;
+  double explored_fraction_done = 0.95;
+  double explored_cell_m = 10;  // cell edge of the ExploredMap, m
+  uint64_t seed = 1;            // exploration randomness; mixed with id
 
   double tick_s = 0.05;  // simulated seconds per tick
 
@@ -85,6 +91,9 @@ struct Config {
   double arrive_speed_mps = 0.3;       // ... and slower than this, m/s
   double yaw_tolerance_rad = 0.15;     // heading aligned within this, rad
   double camera_focal_px = 1662.8;     // capture camera focal length, px
+  double camera_width_px = 1920;       // image width, px (Sec. 5.1)
+  double camera_height_px = 1080;      // image height, px
+  double camera_range_m = 120;         // depth camera range, m
 
   // Observation (Sec. 4.5).
   int perceive_period_ticks = 4;     // at most one Perceive per N ticks

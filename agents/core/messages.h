@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <variant>
 #include <vector>
@@ -138,6 +139,9 @@ struct Heartbeat {
   // in total; fewer than assigned once it gave some back. 0 = none.
   int team_items = 0;
   std::vector<Lease> leases;
+  // With the explored end: the ground cells it knows to be seen
+  // (ExploredMap::bits); empty otherwise.
+  std::string explored;
 };
 
 // A team member is at its viewpoint of constellation `item_index`.

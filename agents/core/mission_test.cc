@@ -305,5 +305,29 @@ TEST(SelfJudgedMissionTest, LostChecksAreRepeated) {
   EXPECT_TRUE(world.AllCovered());
 }
 
+// The explored end: a drone also needs the area explored as far as it
+// knows (its own camera's views and its peers' heartbeats) before it says
+// done.
+TEST(SelfJudgedMissionTest, ExploredEndWaitsForTheAreaAsTheDronesKnowIt) {
+  Config c = SmallArea(Variant::kAD, 2, 5);
+  c.object_count = 2;
+  c.end_explored = true;
+  FakeWorld world(WorldOptions{}, TwoBuildings(), c, 4, 4);
+  while (world.time_s() < 3000 && !world.AllDone()) world.Step();
+  ASSERT_TRUE(world.AllDone());
+  EXPECT_TRUE(world.AllCovered());
+  for (DroneId id = 1; id <= 4; ++id) {
+    EXPECT_GE(world.agent(id).explored_fraction(), c.explored_fraction_done)
+        << "drone " << id;
+  }
+  // Without the explored end the same mission ends no later.
+  Config covered_only = c;
+  covered_only.end_explored = false;
+  FakeWorld again(WorldOptions{}, TwoBuildings(), covered_only, 4, 4);
+  while (again.time_s() < 3000 && !again.AllDone()) again.Step();
+  EXPECT_TRUE(again.AllDone());
+  EXPECT_LE(again.time_s(), world.time_s());
+}
+
 }  // namespace
 }  // namespace simcov::agent

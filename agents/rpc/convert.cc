@@ -50,6 +50,9 @@ absl::StatusOr<Partition> PartitionFromProto(const v1::AssignedPartition& p) {
   return out;
 }
 
+// A heartbeat's explored bitmap: 1 m cells over a 2 km square.
+constexpr size_t kMaxExploredBytes = 2000 * 2000 / 8;
+
 // Seen surface points of a Ready or CaptureAt: finite, at most
 // kMaxSeenPoints of them.
 absl::StatusOr<std::vector<geo::Vec2>> SeenPoints(
@@ -285,6 +288,7 @@ v1::Envelope ToProto(const Envelope& envelope, uint64_t seq) {
                    p->set_team_progress(m.team_progress);
                    p->set_in_team(m.in_team);
                    p->set_team_items(m.team_items);
+                   p->set_explored(m.explored);
                    for (const Lease& lease : m.leases) {
                      auto* l = p->add_leases();
                      l->set_team_id(lease.team_id);
@@ -439,6 +443,12 @@ absl::StatusOr<Envelope> FromProto(const v1::Envelope& e) {
                          ": team_items must be >= 0, got ", p.team_items()));
       }
       m.team_items = p.team_items();
+      if (p.explored().size() > kMaxExploredBytes) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "heartbeat from drone ", e.from(), ": explored must be at most ",
+            kMaxExploredBytes, " bytes, got ", p.explored().size()));
+      }
+      m.explored = p.explored();
       for (const auto& lease : p.leases()) {
         if (lease.keep_items() < 0) {
           return absl::InvalidArgumentError(absl::StrCat(

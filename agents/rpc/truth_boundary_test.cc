@@ -255,6 +255,7 @@ const std::map<std::string, const char*>& Allowlist() {
       {"Lease.expiry_tick", kPeer},
       {"Lease.keep_items", kPeer},
       {"Heartbeat.team_items", kPeer},
+      {"Heartbeat.explored", kPeer},
       {"Envelope.ready", kPeer},
       {"Ready.team_id", kPeer},
       {"Ready.item_index", kPeer},
