@@ -6,7 +6,7 @@ BUILD_TYPE ?= RelWithDebInfo
 JOBS ?= $(shell nproc)
 CTEST_ARGS ?=
 
-.PHONY: all deps configure build test demo bench fuzz format clean
+.PHONY: all deps configure build test e2e demo bench fuzz format clean
 
 all: build
 
@@ -22,7 +22,11 @@ build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 test: build
-	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) $(CTEST_ARGS)
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) -LE e2e_full $(CTEST_ARGS)
+
+# Every end-to-end mission, the whole grid of variants and k included.
+e2e: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) -L e2e $(CTEST_ARGS)
 
 demo: build
 	scripts/demo.sh $(BUILD_DIR)

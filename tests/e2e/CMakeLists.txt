@@ -19,12 +19,21 @@ set(groups
     "b_k3_keep_clear|ScenarioBKeepClear/*"
     "loss_events|Loss/*:Events/*"
     "determinism_bad_input|MissionE2EDeterminism.*:MissionE2EBadInput.*")
-foreach(group IN LISTS groups)
+# The rest of the grid (every variant at k = 1-3 on both scenarios): `make
+# e2e` runs these too (label e2e_full); `make test` leaves them out.
+set(full_groups "a_full|FullGridA/*" "b_full_k1|FullGridB/Mission.*k1*"
+                "b_full_k3|FullGridB/Mission.*k3*")
+foreach(group IN LISTS groups full_groups)
   string(REPLACE "|" ";" parts "${group}")
   list(GET parts 0 suffix)
   list(GET parts 1 filter)
   add_test(NAME mission_e2e_${suffix} COMMAND mission_e2e_test
                                               --gtest_filter=${filter})
-  set_tests_properties(mission_e2e_${suffix} PROPERTIES LABELS e2e TIMEOUT
-                                                        1500)
+  if(group IN_LIST full_groups)
+    set(labels "e2e;e2e_full")
+  else()
+    set(labels e2e)
+  endif()
+  set_tests_properties(mission_e2e_${suffix} PROPERTIES LABELS "${labels}"
+                                                        TIMEOUT 1500)
 endforeach()

@@ -37,14 +37,27 @@ std::string Scenario(const std::string& name) {
   return std::string(SIMCOV_SOURCE_DIR) + "/scenarios/" + name;
 }
 
-// `simcov run` ends a mission once every object is covered to
-// --covered-fraction (0.99 by default) of its walls and roof, world truth.
+// The drones end a mission themselves (every live drone reports done once
+// its book shows every object covered); it is completed when the world's
+// truth says every object is covered to --covered-fraction (0.99 by
+// default) of its walls and roof.
 void ExpectCompleted(const Outcome& out) {
   ASSERT_EQ(out.exit_code, 0) << out.raw;
   ASSERT_TRUE(out.json.is_object()) << out.raw;
+  EXPECT_EQ(out.json.at("status").get<std::string>(), "completed");
   EXPECT_TRUE(out.json.at("completed").get<bool>());
   EXPECT_GE(out.json.at("coverage_fraction").get<double>(), 0.99);
   EXPECT_EQ(out.json.at("collisions").get<int>(), 0);
+  EXPECT_DOUBLE_EQ(out.json.at("collision_s").get<double>(), 0);
+  ASSERT_FALSE(out.json.at("agents_done_at_s").is_null()) << out.raw;
+  EXPECT_DOUBLE_EQ(out.json.at("agents_done_at_s").get<double>(),
+                   out.json.at("mission_time_s").get<double>());
+  // δ on the true surfaces, and the plan's beside it.
+  ASSERT_FALSE(out.json.at("mean_delta_px_per_m").is_null());
+  ASSERT_FALSE(out.json.at("planned_delta_px_per_m").is_null());
+  EXPECT_GT(out.json.at("mean_delta_px_per_m").get<double>(), 0);
+  EXPECT_GT(out.json.at("planned_delta_px_per_m").get<double>(), 0);
+  EXPECT_GE(out.json.at("object_distance_violations").get<int>(), 0);
   for (const auto& object : out.json.at("objects")) {
     EXPECT_FALSE(object.at("covered_at_s").is_null()) << object.dump();
     EXPECT_FALSE(object.at("detected_at_s").is_null()) << object.dump();
@@ -124,6 +137,22 @@ INSTANTIATE_TEST_SUITE_P(Events, Mission,
                          ::testing::Values(Case{"appearing", 4, 2, "AD"}),
                          CaseName);
 
+// The rest of the grid of every variant at k = 1-3 on both scenarios
+// (m = 4; m = 6 for k = 3): `make e2e` (CTest label e2e_full).
+INSTANTIATE_TEST_SUITE_P(
+    FullGridA, Mission,
+    ::testing::Values(Case{"a", 4, 1, "OB"}, Case{"a", 4, 1, "SB"},
+                      Case{"a", 4, 1, "FP"}, Case{"a", 6, 3, "OB"},
+                      Case{"a", 6, 3, "SB"}, Case{"a", 6, 3, "FP"}),
+    CaseName);
+INSTANTIATE_TEST_SUITE_P(
+    FullGridB, Mission,
+    ::testing::Values(Case{"b", 4, 1, "OB"}, Case{"b", 4, 1, "SB"},
+                      Case{"b", 4, 1, "FP"}, Case{"b", 6, 3, "AD"},
+                      Case{"b", 6, 3, "OB"}, Case{"b", 6, 3, "SB"},
+                      Case{"b", 6, 3, "FP"}),
+    CaseName);
+
 TEST(MissionE2EDeterminism, SameSeedGivesTheSameMission) {
   const std::string args = "--scenario " + Scenario("a.yaml") +
                            " --drones 4 --k 2 --variant AD --seed 5"
@@ -152,6 +181,8 @@ TEST(MissionE2EDeterminism, SameSeedGivesTheSameMission) {
   EXPECT_EQ(first.json.at("drone_stats").size(), 4u);
   EXPECT_GT(first.json.at("messages").at("delivered").get<int>(), 0);
   EXPECT_DOUBLE_EQ(first.json.at("mission_time_s").get<double>(), 240);
+  EXPECT_EQ(first.json.at("status").get<std::string>(), "time_limit");
+  EXPECT_TRUE(first.json.at("agents_done_at_s").is_null());
   int detected = 0;
   for (const auto& object : first.json.at("objects")) {
     detected += !object.at("detected_at_s").is_null();
