@@ -567,9 +567,17 @@ absl::StatusOr<int> PgStore::SchemaVersion() {
 }
 
 absl::Status PgStore::Migrate() {
+  return MigrateTo(static_cast<int>(EmbeddedMigrations().size()));
+}
+
+absl::Status PgStore::MigrateTo(int target) {
+  const std::vector<Migration>& migrations = EmbeddedMigrations();
+  if (target < 1 || target > static_cast<int>(migrations.size())) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "schema version must be in 1..", migrations.size(), ", got ", target));
+  }
   std::lock_guard lock(mutex_);
   if (absl::Status s = EnsureConnected(); !s.ok()) return s;
-  const std::vector<Migration>& migrations = EmbeddedMigrations();
   for (size_t i = 0; i < migrations.size(); ++i) {
     if (migrations[i].version != static_cast<int>(i) + 1) {
       return absl::InternalError(absl::StrCat(
@@ -627,7 +635,7 @@ absl::Status PgStore::Migrate() {
       done[version - 1] = true;
     }
     for (const Migration& m : migrations) {
-      if (done[m.version - 1]) continue;
+      if (done[m.version - 1] || m.version > target) continue;
       if (absl::Status s = ExecOk(conn_, "BEGIN", Params(), "BEGIN"); !s.ok()) {
         return s;
       }

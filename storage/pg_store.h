@@ -54,6 +54,12 @@ class PgStore final : public Store {
   absl::StatusOr<bool> HasRun(const std::string& study,
                               const RunKey& key) override;
 
+  // Applies the embedded migrations up to schema version `target` only
+  // (1..newest), as Migrate() does for all of them; a database already
+  // past it is left as it is. For tests of a migration over the rows of an
+  // older schema.
+  absl::Status MigrateTo(int target);
+
   // Highest version recorded in schema_migrations; 0 on an empty database.
   absl::StatusOr<int> SchemaVersion();
 

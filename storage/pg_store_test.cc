@@ -83,6 +83,26 @@ TEST(PgStoreMigrations, FromEmptyAndReapplied) {
             "0001_initial");
 }
 
+TEST(PgStoreMigrations, MigrateToStopsAtTheVersionAskedFor) {
+  const std::string conninfo = TestCluster::Get().NewDatabase();
+  std::unique_ptr<PgStore> store = Connect(conninfo);
+  ASSERT_NE(store, nullptr);
+  SIMCOV_ASSERT_OK(store->MigrateTo(1));
+  EXPECT_EQ(*store->SchemaVersion(), 1);
+  EXPECT_EQ(*ExecSql(conninfo, "SELECT to_regclass('missions') IS NULL"), "f");
+  SIMCOV_ASSERT_OK(store->Migrate());
+  const int newest = static_cast<int>(EmbeddedMigrations().size());
+  EXPECT_EQ(*store->SchemaVersion(), newest);
+  SIMCOV_ASSERT_OK(store->MigrateTo(1));  // never back
+  EXPECT_EQ(*store->SchemaVersion(), newest);
+  for (int bad : {0, newest + 1}) {
+    absl::Status s = store->MigrateTo(bad);
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(s.message().find(absl::StrCat("got ", bad)), std::string::npos)
+        << s;
+  }
+}
+
 TEST(PgStoreMigrations, ConcurrentMigratorsApplyEachMigrationOnce) {
   const std::string conninfo = TestCluster::Get().NewDatabase();
   constexpr int kProcesses = 4;
