@@ -5,7 +5,8 @@
 # Migrations, in version order; each is compiled into the binary.
 set(SIMCOV_MIGRATIONS
     ${CMAKE_CURRENT_SOURCE_DIR}/migrations/0001_initial.sql
-    ${CMAKE_CURRENT_SOURCE_DIR}/migrations/0002_list_indexes.sql)
+    ${CMAKE_CURRENT_SOURCE_DIR}/migrations/0002_list_indexes.sql
+    ${CMAKE_CURRENT_SOURCE_DIR}/migrations/0003_truth_and_safety.sql)
 set(SIMCOV_MIGRATIONS_CC ${CMAKE_CURRENT_BINARY_DIR}/migrations_embedded.cc)
 add_custom_command(
   OUTPUT ${SIMCOV_MIGRATIONS_CC}

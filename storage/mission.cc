@@ -16,8 +16,8 @@ constexpr std::array<absl::string_view, 4> kVariantNames = {"AD", "OB", "SB",
                                                             "FP"};
 constexpr std::array<absl::string_view, 4> kRoleNames = {"explore", "observe",
                                                          "auction", "cover"};
-constexpr std::array<absl::string_view, 4> kStatusNames = {
-    "completed", "time_limit", "failed", "interrupted"};
+constexpr std::array<absl::string_view, 5> kStatusNames = {
+    "completed", "time_limit", "incomplete_coverage", "failed", "interrupted"};
 
 template <class Enum, size_t N>
 absl::StatusOr<Enum> ParseName(const std::array<absl::string_view, N>& names,
@@ -145,23 +145,43 @@ absl::Status Validate(const MissionRecord& r) {
     return absl::InvalidArgumentError(absl::StrCat(
         "coverage_fraction must be in [0, 1], got ", r.coverage_fraction));
   }
-  if (r.mean_delta_px_per_m.has_value()) {
-    if (auto s =
-            CheckNonNegative("mean_delta_px_per_m", *r.mean_delta_px_per_m);
-        !s.ok()) {
-      return s;
-    }
+  for (const auto& [name, value] :
+       {std::pair{"mean_delta_px_per_m", r.mean_delta_px_per_m},
+        std::pair{"planned_delta_px_per_m", r.planned_delta_px_per_m},
+        std::pair{"agents_done_at_s", r.agents_done_at_s}}) {
+    if (!value.has_value()) continue;
+    if (auto s = CheckNonNegative(name, *value); !s.ok()) return s;
   }
-  if (auto s = CheckNonNegative("wall_time_s", r.wall_time_s); !s.ok())
-    return s;
-  if (auto s = CheckNonNegative("sim_speed_factor", r.sim_speed_factor);
-      !s.ok()) {
-    return s;
+  const bool ended_by_agents = r.status == MissionStatus::kCompleted ||
+                               r.status == MissionStatus::kIncompleteCoverage;
+  if (r.agents_done_at_s.has_value() && !ended_by_agents) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "agents_done_at_s must be unset when the mission did not end by the "
+        "agents' done reports, got ",
+        *r.agents_done_at_s, " with status '", MissionStatusName(r.status),
+        "'"));
   }
-  if (r.collisions < 0 || r.separation_violations < 0) {
+  if (r.status == MissionStatus::kIncompleteCoverage &&
+      !r.agents_done_at_s.has_value()) {
     return absl::InvalidArgumentError(
-        absl::StrCat("collisions and separation_violations must be >= 0, got ",
-                     r.collisions, " and ", r.separation_violations));
+        "agents_done_at_s must be set with status 'incomplete_coverage' (the "
+        "agents ended the mission), got none");
+  }
+  for (const auto& [name, value] :
+       {std::pair{"collision_s", r.collision_s},
+        std::pair{"wall_time_s", r.wall_time_s},
+        std::pair{"sim_speed_factor", r.sim_speed_factor}}) {
+    if (auto s = CheckNonNegative(name, value); !s.ok()) return s;
+  }
+  for (const auto& [name, value] :
+       {std::pair{"collisions", r.collisions},
+        std::pair{"separation_violations", r.separation_violations},
+        std::pair{"object_distance_violations",
+                  r.object_distance_violations}}) {
+    if (value < 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(name, " must be >= 0, got ", value));
+    }
   }
 
   std::set<std::string> object_ids;

@@ -30,8 +30,11 @@ enum class Role { kExplore, kObserve, kAuction, kCover };
 
 // How a mission ended.
 enum class MissionStatus {
-  kCompleted,    // every object covered (the paper's end condition)
-  kTimeLimit,    // the simulated-time limit was reached first
+  kCompleted,  // every object covered (the paper's end condition)
+  kTimeLimit,  // the simulated-time limit was reached first
+  // The agents ended the mission believing everything covered (every live
+  // drone reported done) while the world's truth says otherwise.
+  kIncompleteCoverage,
   kFailed,       // a service or agent failed; the mission could not go on
   kInterrupted,  // stopped by the user (SIGINT) before its end
 };
@@ -42,7 +45,8 @@ absl::StatusOr<Variant> ParseVariant(absl::string_view name);
 // "explore", "observe", "auction", "cover".
 absl::string_view RoleName(Role role);
 absl::StatusOr<Role> ParseRole(absl::string_view name);
-// "completed", "time_limit", "failed", "interrupted".
+// "completed", "time_limit", "incomplete_coverage", "failed",
+// "interrupted".
 absl::string_view MissionStatusName(MissionStatus status);
 absl::StatusOr<MissionStatus> ParseMissionStatus(absl::string_view name);
 
@@ -140,18 +144,37 @@ struct MissionRecord {
   uint64_t seed = 0;  // mission seed
 
   // Results (the `simcov run --json` contract).
-  bool completed = false;                     // every object covered
-  double mission_time_s = 0;                  // simulated seconds to the end
-  double coverage_fraction = 0;               // world truth, 0..1
-  std::optional<double> mean_delta_px_per_m;  // unset when nothing captured
+  bool completed = false;        // every object covered
+  double mission_time_s = 0;     // simulated seconds to the end
+  double coverage_fraction = 0;  // world truth, 0..1
+  // Resolution achieved on the true surfaces, px/m: per covered cell the
+  // best capture group's lowest pixel density, averaged over the covered
+  // area (the world's truth); unset when nothing was covered. Records
+  // stored before planned_delta_px_per_m existed keep the older meaning
+  // here, the mean over the captured groups (and planned_delta_px_per_m
+  // unset).
+  std::optional<double> mean_delta_px_per_m;
+  // The plan's resolution, px/m: mean over the mission's captured groups of
+  // the δ their constellation was computed for (Eq. 2); unset when nothing
+  // was captured.
+  std::optional<double> planned_delta_px_per_m;
+  // When every live drone had reported done, simulated seconds since the
+  // start; unset when the mission ended otherwise (time limit, failure,
+  // interruption). Set for kIncompleteCoverage, which is that end.
+  std::optional<double> agents_done_at_s;
   std::vector<ObjectTimes> objects;
   std::vector<DroneStats> drone_stats;
   MessageCounts messages;  // totals over every type
   std::map<std::string, MessageCounts> messages_by_type;
-  int64_t collisions = 0;
-  int64_t separation_violations = 0;  // pairs closer than the 3 m minimum
-  double wall_time_s = 0;             // wall-clock seconds the mission took
-  double sim_speed_factor = 0;        // simulated seconds per wall second
+  // Safety. Episodes count onsets: a contact or a distance kept too small
+  // for many ticks is one.
+  int64_t collisions = 0;  // contacts with geometry or another drone
+  double collision_s = 0;  // time drones spent in contact, summed, seconds
+  int64_t separation_violations = 0;  // drone pairs closer than 3 m
+  // A drone closer than 3 m to a building or obstacle.
+  int64_t object_distance_violations = 0;
+  double wall_time_s = 0;       // wall-clock seconds the mission took
+  double sim_speed_factor = 0;  // simulated seconds per wall second
 
   // Timelines.
   std::vector<RoleInterval> role_intervals;
@@ -162,7 +185,10 @@ struct MissionRecord {
 };
 
 // Checks what the store relies on; the message names the field and value,
-// e.g. "objects[2].covered_at_s must be finite, got nan".
+// e.g. "objects[2].covered_at_s must be finite, got nan". Beyond single
+// values: `completed` agrees with `status`, and agents_done_at_s is set
+// for kIncompleteCoverage and only for an end by the agents (kCompleted or
+// kIncompleteCoverage).
 // REQUIRES nothing; does not look at `id`.
 absl::Status Validate(const MissionRecord& record);
 

@@ -19,6 +19,20 @@ json CountsToJson(const MessageCounts& c) {
       {"sent", c.sent}, {"delivered", c.delivered}, {"dropped", c.dropped}};
 }
 
+// The keys a mission record and a mission list row share beyond identity
+// and parameters: both resolutions, when the agents were done, and the
+// safety figures. T is MissionRecord or MissionSummary.
+template <class T>
+void PutOutcome(const T& m, json& j) {
+  j["mean_delta_px_per_m"] = OptionalToJson(m.mean_delta_px_per_m);
+  j["planned_delta_px_per_m"] = OptionalToJson(m.planned_delta_px_per_m);
+  j["agents_done_at_s"] = OptionalToJson(m.agents_done_at_s);
+  j["collisions"] = m.collisions;
+  j["collision_s"] = m.collision_s;
+  j["separation_violations"] = m.separation_violations;
+  j["object_distance_violations"] = m.object_distance_violations;
+}
+
 std::string Show(const json& j) {
   std::string s = j.dump();
   if (s.size() > 40) s = s.substr(0, 40) + "...";
@@ -207,24 +221,23 @@ absl::StatusOr<Timestamp> ParseTimestamp(const std::string& text) {
 }
 
 json ToJson(const MissionSummary& m) {
-  return {{"id", m.id},
-          {"uid", m.uid},
-          {"scenario", m.scenario},
-          {"variant", std::string(VariantName(m.variant))},
-          {"k", m.k},
-          {"drones", m.drones},
-          {"seed", m.seed},
-          {"status", std::string(MissionStatusName(m.status))},
-          {"completed", m.completed},
-          {"mission_time_s", m.mission_time_s},
-          {"coverage_fraction", m.coverage_fraction},
-          {"mean_delta_px_per_m", OptionalToJson(m.mean_delta_px_per_m)},
-          {"study", m.study ? json(*m.study) : json(nullptr)},
-          {"run_index", m.run_index ? json(*m.run_index) : json(nullptr)},
-          {"started_at", FormatTimestamp(m.started_at)},
-          {"wall_time_s", m.wall_time_s},
-          {"collisions", m.collisions},
-          {"separation_violations", m.separation_violations}};
+  json j = {{"id", m.id},
+            {"uid", m.uid},
+            {"scenario", m.scenario},
+            {"variant", std::string(VariantName(m.variant))},
+            {"k", m.k},
+            {"drones", m.drones},
+            {"seed", m.seed},
+            {"status", std::string(MissionStatusName(m.status))},
+            {"completed", m.completed},
+            {"mission_time_s", m.mission_time_s},
+            {"coverage_fraction", m.coverage_fraction},
+            {"study", m.study ? json(*m.study) : json(nullptr)},
+            {"run_index", m.run_index ? json(*m.run_index) : json(nullptr)},
+            {"started_at", FormatTimestamp(m.started_at)},
+            {"wall_time_s", m.wall_time_s}};
+  PutOutcome(m, j);
+  return j;
 }
 
 json ToJson(const MissionRecord& r, JsonDetail detail) {
@@ -246,7 +259,7 @@ json ToJson(const MissionRecord& r, JsonDetail detail) {
   j["completed"] = r.completed;
   j["mission_time_s"] = r.mission_time_s;
   j["coverage_fraction"] = r.coverage_fraction;
-  j["mean_delta_px_per_m"] = OptionalToJson(r.mean_delta_px_per_m);
+  PutOutcome(r, j);
   json objects = json::array();
   for (const ObjectTimes& o : r.objects) {
     objects.push_back({{"id", o.id},
@@ -272,8 +285,6 @@ json ToJson(const MissionRecord& r, JsonDetail detail) {
   }
   messages["by_type"] = std::move(by_type);
   j["messages"] = std::move(messages);
-  j["collisions"] = r.collisions;
-  j["separation_violations"] = r.separation_violations;
   j["wall_time_s"] = r.wall_time_s;
   j["sim_speed_factor"] = r.sim_speed_factor;
   j["config"] = json::parse(r.config_json, nullptr, /*allow_exceptions=*/false);
@@ -397,6 +408,20 @@ absl::StatusOr<MissionRecord> FromJson(const json& j) {
   }
   m.collisions = r.Int("collisions");
   m.separation_violations = r.Int("separation_violations");
+  // Keys added with schema version 3: optional, so that records stored or
+  // spooled before them still load (with the defaults).
+  if (r.Find("planned_delta_px_per_m") != nullptr) {
+    m.planned_delta_px_per_m = r.OptionalDouble("planned_delta_px_per_m");
+  }
+  if (r.Find("agents_done_at_s") != nullptr) {
+    m.agents_done_at_s = r.OptionalDouble("agents_done_at_s");
+  }
+  if (r.Find("collision_s") != nullptr) {
+    m.collision_s = r.Double("collision_s");
+  }
+  if (r.Find("object_distance_violations") != nullptr) {
+    m.object_distance_violations = r.Int("object_distance_violations");
+  }
   m.wall_time_s = r.Double("wall_time_s");
   m.sim_speed_factor = r.Double("sim_speed_factor");
   if (const json* config = r.Find("config"); config != nullptr) {

@@ -8,6 +8,7 @@ namespace {
 
 using ::nlohmann::json;
 using ::simcov::storage::testing::MakeSampleMission;
+using ::simcov::storage::testing::OldFormatMissionJson;
 
 TEST(MissionJson, FullFormRoundTripsExactly) {
   for (uint64_t seed = 0; seed < 6; ++seed) {
@@ -30,11 +31,26 @@ TEST(MissionJson, FullFormRoundTripsExactly) {
 TEST(MissionJson, SummaryHasTheRunJsonKeysAndNoTimelines) {
   const MissionRecord r = MakeSampleMission(4);
   const json j = ToJson(r, JsonDetail::kSummary);
-  for (const char* key :
-       {"scenario", "variant", "k", "drones", "seed", "completed",
-        "mission_time_s", "coverage_fraction", "mean_delta_px_per_m", "objects",
-        "drone_stats", "messages", "collisions", "separation_violations",
-        "wall_time_s", "sim_speed_factor"}) {
+  for (const char* key : {"scenario",
+                          "variant",
+                          "k",
+                          "drones",
+                          "seed",
+                          "completed",
+                          "mission_time_s",
+                          "coverage_fraction",
+                          "mean_delta_px_per_m",
+                          "objects",
+                          "drone_stats",
+                          "messages",
+                          "collisions",
+                          "separation_violations",
+                          "wall_time_s",
+                          "sim_speed_factor",
+                          "planned_delta_px_per_m",
+                          "agents_done_at_s",
+                          "collision_s",
+                          "object_distance_violations"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   for (const char* key : {"role_intervals", "captures", "trajectories"}) {
@@ -65,14 +81,72 @@ TEST(MissionJson, SummaryHasTheRunJsonKeysAndNoTimelines) {
   EXPECT_TRUE(*back == expected);
 }
 
+TEST(MissionJson, NewFieldsRoundTrip) {
+  MissionRecord r = MakeSampleMission(6);
+  ASSERT_EQ(r.status, MissionStatus::kIncompleteCoverage);
+  r.planned_delta_px_per_m = 401.12345678901234;
+  r.mean_delta_px_per_m = 287.30000000000001;
+  r.agents_done_at_s = 517.45000000000005;
+  r.collisions = 4;
+  r.collision_s = 2.0999999999999996;
+  r.separation_violations = 9;
+  r.object_distance_violations = 11;
+  const json j = ToJson(r);
+  EXPECT_EQ(j["status"], "incomplete_coverage");
+  EXPECT_EQ(j["planned_delta_px_per_m"], 401.12345678901234);
+  EXPECT_EQ(j["agents_done_at_s"], 517.45000000000005);
+  EXPECT_EQ(j["collision_s"], 2.0999999999999996);
+  EXPECT_EQ(j["object_distance_violations"], 11);
+  absl::StatusOr<MissionRecord> back = FromJson(json::parse(j.dump()));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(*back == r);
+  EXPECT_TRUE(Validate(*back).ok()) << Validate(*back);
+}
+
+// A record spooled or printed before the four later keys existed still
+// loads, with their defaults, and is valid; written again it has them.
+TEST(MissionJson, OldFormatWithoutTheNewKeysLoads) {
+  const json old = json::parse(OldFormatMissionJson());
+  for (const char* key : {"planned_delta_px_per_m", "agents_done_at_s",
+                          "collision_s", "object_distance_violations"}) {
+    ASSERT_FALSE(old.contains(key)) << key;
+  }
+  absl::StatusOr<MissionRecord> r = FromJson(old);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(Validate(*r).ok()) << Validate(*r);
+  EXPECT_EQ(r->uid, "3f0b6c1e-8d2a-4c55-9e7b-0a1d2c3e4f50");
+  EXPECT_EQ(r->status, MissionStatus::kCompleted);
+  EXPECT_EQ(r->mean_delta_px_per_m, 312.5);
+  EXPECT_EQ(r->collisions, 1);
+  EXPECT_EQ(r->separation_violations, 3);
+  EXPECT_FALSE(r->planned_delta_px_per_m.has_value());
+  EXPECT_FALSE(r->agents_done_at_s.has_value());
+  EXPECT_EQ(r->collision_s, 0);
+  EXPECT_EQ(r->object_distance_violations, 0);
+  EXPECT_EQ(r->captures.size(), 1u);
+  const json again = ToJson(*r);
+  EXPECT_TRUE(again["planned_delta_px_per_m"].is_null());
+  EXPECT_TRUE(again["agents_done_at_s"].is_null());
+  EXPECT_EQ(again["collision_s"], 0);
+  EXPECT_EQ(again["object_distance_violations"], 0);
+  // Every old key is written back as it was.
+  for (const auto& [key, value] : old.items()) {
+    EXPECT_EQ(again[key], value) << key;
+  }
+}
+
 TEST(MissionJson, UnsetValuesAreNull) {
   MissionRecord r = MakeSampleMission(3);
   r.mean_delta_px_per_m.reset();
+  r.planned_delta_px_per_m.reset();
+  r.agents_done_at_s.reset();
   r.objects[0].covered_at_s.reset();
   const json j = ToJson(r);
   EXPECT_TRUE(j["id"].is_null());
   EXPECT_TRUE(j["study"].is_null());
   EXPECT_TRUE(j["mean_delta_px_per_m"].is_null());
+  EXPECT_TRUE(j["planned_delta_px_per_m"].is_null());
+  EXPECT_TRUE(j["agents_done_at_s"].is_null());
   EXPECT_TRUE(j["objects"][0]["covered_at_s"].is_null());
   absl::StatusOr<MissionRecord> back = FromJson(j);
   ASSERT_TRUE(back.ok()) << back.status();
@@ -102,6 +176,15 @@ TEST(MissionJson, ErrorsNameTheKeyPath) {
        [](json& j) { j["started_at"] = "yesterday"; }},
       {"messages.by_type.bid.sent must be an integer",
        [](json& j) { j["messages"]["by_type"]["bid"]["sent"] = 1.5; }},
+      {"status: unknown status 'done'", [](json& j) { j["status"] = "done"; }},
+      {"planned_delta_px_per_m must be a number or null, got \"high\"",
+       [](json& j) { j["planned_delta_px_per_m"] = "high"; }},
+      {"agents_done_at_s must be a number or null, got true",
+       [](json& j) { j["agents_done_at_s"] = true; }},
+      {"collision_s must be a number, got null",
+       [](json& j) { j["collision_s"] = nullptr; }},
+      {"object_distance_violations must be an integer, got 2.5",
+       [](json& j) { j["object_distance_violations"] = 2.5; }},
   };
   for (const Case& c : cases) {
     json j = good;

@@ -23,9 +23,18 @@ TEST(MissionNames, EveryEnumValueParsesBack) {
   }
   for (MissionStatus s :
        {MissionStatus::kCompleted, MissionStatus::kTimeLimit,
-        MissionStatus::kFailed, MissionStatus::kInterrupted}) {
+        MissionStatus::kIncompleteCoverage, MissionStatus::kFailed,
+        MissionStatus::kInterrupted}) {
     EXPECT_EQ(*ParseMissionStatus(MissionStatusName(s)), s);
   }
+  EXPECT_EQ(MissionStatusName(MissionStatus::kIncompleteCoverage),
+            "incomplete_coverage");
+  const absl::Status status = ParseMissionStatus("incomplete").status();
+  EXPECT_NE(status.message().find("unknown status 'incomplete' (known: "
+                                  "completed, time_limit, incomplete_coverage, "
+                                  "failed, interrupted)"),
+            std::string::npos)
+      << status;
   const absl::Status bad = ParseVariant("XY").status();
   EXPECT_EQ(bad.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(bad.message().find("'XY'"), std::string::npos) << bad;
@@ -33,10 +42,31 @@ TEST(MissionNames, EveryEnumValueParsesBack) {
 }
 
 TEST(MissionValidate, SampleMissionIsValid) {
+  std::set<MissionStatus> statuses;
   for (uint64_t seed = 0; seed < 8; ++seed) {
     EXPECT_TRUE(Validate(MakeSampleMission(seed)).ok())
         << Validate(MakeSampleMission(seed));
+    statuses.insert(MakeSampleMission(seed).status);
   }
+  EXPECT_TRUE(statuses.count(MissionStatus::kIncompleteCoverage));
+}
+
+// The new fields' edge values are valid: unset optionals, zeros, and an
+// incomplete-coverage end with its done time.
+TEST(MissionValidate, NewFieldsAcceptTheirRange) {
+  MissionRecord r = MakeSampleMission(2);
+  r.planned_delta_px_per_m.reset();
+  r.agents_done_at_s.reset();
+  r.collision_s = 0;
+  r.object_distance_violations = 0;
+  EXPECT_TRUE(Validate(r).ok()) << Validate(r);
+  r.status = MissionStatus::kIncompleteCoverage;
+  r.completed = false;
+  r.agents_done_at_s = 0;
+  r.collisions = 3;
+  r.collision_s = 12.5;
+  r.object_distance_violations = 7;
+  EXPECT_TRUE(Validate(r).ok()) << Validate(r);
 }
 
 // Each broken record must fail with a message naming the field and value.
@@ -83,6 +113,40 @@ TEST(MissionValidate, ErrorsNameFieldAndValue) {
        [](MissionRecord& r) { r.config_json = "{broken"; }},
       {"completed must be true exactly when status is 'completed'",
        [](MissionRecord& r) { r.status = MissionStatus::kFailed; }},
+      {"completed must be true exactly when status is 'completed', got "
+       "completed=true with status 'incomplete_coverage'",
+       [](MissionRecord& r) { r.status = MissionStatus::kIncompleteCoverage; }},
+      {"planned_delta_px_per_m must be >= 0, got nan",
+       [](MissionRecord& r) {
+         r.planned_delta_px_per_m = std::numeric_limits<double>::quiet_NaN();
+       }},
+      {"agents_done_at_s must be >= 0, got -1",
+       [](MissionRecord& r) { r.agents_done_at_s = -1; }},
+      {"agents_done_at_s must be unset when the mission did not end by the "
+       "agents' done reports, got 12.5 with status 'time_limit'",
+       [](MissionRecord& r) {
+         r.status = MissionStatus::kTimeLimit;
+         r.completed = false;
+         r.agents_done_at_s = 12.5;
+       }},
+      {"agents_done_at_s must be set with status 'incomplete_coverage'",
+       [](MissionRecord& r) {
+         r.status = MissionStatus::kIncompleteCoverage;
+         r.completed = false;
+         r.agents_done_at_s.reset();
+       }},
+      {"collision_s must be >= 0, got inf",
+       [](MissionRecord& r) {
+         r.collision_s = std::numeric_limits<double>::infinity();
+       }},
+      {"collision_s must be >= 0, got -0.5",
+       [](MissionRecord& r) { r.collision_s = -0.5; }},
+      {"collisions must be >= 0, got -3",
+       [](MissionRecord& r) { r.collisions = -3; }},
+      {"separation_violations must be >= 0, got -1",
+       [](MissionRecord& r) { r.separation_violations = -1; }},
+      {"object_distance_violations must be >= 0, got -2",
+       [](MissionRecord& r) { r.object_distance_violations = -2; }},
   };
   for (const Case& c : cases) {
     MissionRecord r = MakeSampleMission(2);

@@ -390,7 +390,8 @@ constexpr const char* kSummaryColumns =
     "m.completed, m.mission_time_s, m.coverage_fraction, "
     "m.mean_delta_px_per_m, s.name, m.run_index, "
     "(extract(epoch FROM m.started_at) * 1000000)::bigint, m.wall_time_s, "
-    "m.collisions, m.separation_violations";
+    "m.collisions, m.separation_violations, m.planned_delta_px_per_m, "
+    "m.agents_done_at_s, m.collision_s, m.object_distance_violations";
 
 // Reads the kSummaryColumns starting at column `first`.
 MissionSummary ReadSummary(RowReader& r, int first = 0) {
@@ -414,6 +415,10 @@ MissionSummary ReadSummary(RowReader& r, int first = 0) {
   s.wall_time_s = r.Double(c + 15);
   s.collisions = r.Integer<int64_t>(c + 16);
   s.separation_violations = r.Integer<int64_t>(c + 17);
+  s.planned_delta_px_per_m = r.OptionalDouble(c + 18);
+  s.agents_done_at_s = r.OptionalDouble(c + 19);
+  s.collision_s = r.Double(c + 20);
+  s.object_distance_violations = r.Integer<int64_t>(c + 21);
   return s;
 }
 
@@ -739,7 +744,11 @@ absl::StatusOr<SaveResult> PgStore::SaveInTransaction(const MissionRecord& r) {
       .Add(r.collisions)
       .Add(r.separation_violations)
       .Add(DoubleText(r.wall_time_s))
-      .Add(DoubleText(r.sim_speed_factor));
+      .Add(DoubleText(r.sim_speed_factor))
+      .Add(OptionalDoubleText(r.planned_delta_px_per_m))
+      .Add(OptionalDoubleText(r.agents_done_at_s))
+      .Add(DoubleText(r.collision_s))
+      .Add(r.object_distance_violations);
   absl::StatusOr<Result> inserted = Exec(
       conn_,
       "INSERT INTO missions (uid, study_id, run_index, scenario, "
@@ -747,12 +756,15 @@ absl::StatusOr<SaveResult> PgStore::SaveInTransaction(const MissionRecord& r) {
       "status, started_at, ended_at, completed, mission_time_s, "
       "coverage_fraction, mean_delta_px_per_m, messages_sent, "
       "messages_delivered, messages_dropped, collisions, "
-      "separation_violations, wall_time_s, sim_speed_factor) VALUES "
+      "separation_violations, wall_time_s, sim_speed_factor, "
+      "planned_delta_px_per_m, agents_done_at_s, collision_s, "
+      "object_distance_violations) VALUES "
       "($1::uuid, $2::bigint, $3::integer, $4, $5, $6, $7::json, $8, "
       "$9::integer, $10::integer, $11::numeric, $12, $13::timestamptz, "
       "$14::timestamptz, $15::boolean, $16::float8, $17::float8, $18::float8, "
       "$19::bigint, $20::bigint, $21::bigint, $22::bigint, $23::bigint, "
-      "$24::float8, $25::float8) "
+      "$24::float8, $25::float8, $26::float8, $27::float8, $28::float8, "
+      "$29::bigint) "
       "ON CONFLICT (uid) DO NOTHING RETURNING id",
       p, "storing the mission");
   if (!inserted.ok()) return inserted.status();
@@ -1010,7 +1022,9 @@ absl::StatusOr<MissionRecord> PgStore::ReadMission(int64_t id) {
            "m.variant, m.k, m.drones, m.seed, m.completed, m.mission_time_s, "
            "m.coverage_fraction, m.mean_delta_px_per_m, m.messages_sent, "
            "m.messages_delivered, m.messages_dropped, m.collisions, "
-           "m.separation_violations, m.wall_time_s, m.sim_speed_factor "
+           "m.separation_violations, m.wall_time_s, m.sim_speed_factor, "
+           "m.planned_delta_px_per_m, m.agents_done_at_s, m.collision_s, "
+           "m.object_distance_violations "
            "FROM missions m LEFT JOIN studies s ON s.id = m.study_id "
            "WHERE m.id = $1::bigint",
            Params().Add(key), "reading the mission");
@@ -1048,6 +1062,10 @@ absl::StatusOr<MissionRecord> PgStore::ReadMission(int64_t id) {
     m.separation_violations = r.Integer<int64_t>(22);
     m.wall_time_s = r.Double(23);
     m.sim_speed_factor = r.Double(24);
+    m.planned_delta_px_per_m = r.OptionalDouble(25);
+    m.agents_done_at_s = r.OptionalDouble(26);
+    m.collision_s = r.Double(27);
+    m.object_distance_violations = r.Integer<int64_t>(28);
   }
   if (!status.ok()) return status;
 

@@ -143,6 +143,97 @@ TEST(PgStoreMigrations, RefusesAChangedOrNewerSchema) {
       << newer;
 }
 
+// Migration 3 over a database of version 2 holding missions of every old
+// status: the new columns take their defaults, the old rows still read and
+// validate, 'incomplete_coverage' is accepted and an unknown status still
+// refused.
+TEST(PgStoreMigrations, TruthAndSafetyColumnsOverOldRows) {
+  const std::string conninfo = TestCluster::Get().NewDatabase();
+  std::unique_ptr<PgStore> store = Connect(conninfo);
+  ASSERT_NE(store, nullptr);
+  SIMCOV_ASSERT_OK(store->MigrateTo(2));
+  ASSERT_EQ(*store->SchemaVersion(), 2);
+  EXPECT_EQ(*ExecSql(conninfo,
+                     "SELECT count(*) FROM information_schema.columns WHERE "
+                     "table_name = 'missions' AND column_name = 'collision_s'"),
+            "0");
+  // Version 2's columns only, as simcov wrote them then.
+  ASSERT_TRUE(
+      ExecSql(conninfo,
+              "INSERT INTO missions (uid, scenario, scenario_hash, "
+              "software_version, config, variant, k, drones, seed, status, "
+              "started_at, ended_at, completed, mission_time_s, "
+              "coverage_fraction, mean_delta_px_per_m, messages_sent, "
+              "messages_delivered, messages_dropped, collisions, "
+              "separation_violations, wall_time_s, sim_speed_factor) "
+              "SELECT ('00000000-0000-4000-8000-00000000000' || i)::uuid, "
+              "'A', 'h', '0.1.0', '{}', 'AD', 2, 4, i, s, "
+              "'2026-12-01T08:00:00Z', '2026-12-01T08:00:05Z', "
+              "s = 'completed', 100 + i, 0.5, 300.5, 10, 9, 1, i, 2 * i, 5, "
+              "20 FROM unnest(ARRAY['completed', 'time_limit', 'failed', "
+              "'interrupted']) WITH ORDINALITY AS t(s, i)")
+          .ok());
+  absl::StatusOr<std::string> early = ExecSql(
+      conninfo,
+      "UPDATE missions SET status = 'incomplete_coverage' WHERE id = 2");
+  EXPECT_FALSE(early.ok()) << "version 2 knows no 'incomplete_coverage'";
+  EXPECT_NE(early.status().message().find("missions_status_check"),
+            std::string::npos)
+      << early.status();
+
+  SIMCOV_ASSERT_OK(store->Migrate());
+  EXPECT_EQ(*store->SchemaVersion(), 3);
+  EXPECT_EQ(*ExecSql(conninfo,
+                     "SELECT name FROM schema_migrations WHERE version = 3"),
+            "0003_truth_and_safety");
+  const MissionStatus old_statuses[] = {
+      MissionStatus::kCompleted, MissionStatus::kTimeLimit,
+      MissionStatus::kFailed, MissionStatus::kInterrupted};
+  for (int64_t id = 1; id <= 4; ++id) {
+    absl::StatusOr<MissionRecord> r = store->GetMission(id);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_EQ(r->status, old_statuses[id - 1]) << id;
+    EXPECT_EQ(r->collisions, id);
+    EXPECT_EQ(r->separation_violations, 2 * id);
+    EXPECT_EQ(r->mean_delta_px_per_m, 300.5);
+    EXPECT_FALSE(r->planned_delta_px_per_m.has_value()) << id;
+    EXPECT_FALSE(r->agents_done_at_s.has_value()) << id;
+    EXPECT_EQ(r->collision_s, 0) << id;
+    EXPECT_EQ(r->object_distance_violations, 0) << id;
+    EXPECT_TRUE(Validate(*r).ok()) << Validate(*r);
+  }
+  absl::StatusOr<MissionPage> page = store->ListMissions(MissionFilter{});
+  ASSERT_TRUE(page.ok()) << page.status();
+  ASSERT_EQ(page->total, 4);
+  EXPECT_EQ(page->missions[0].collision_s, 0);
+  EXPECT_FALSE(page->missions[0].agents_done_at_s.has_value());
+
+  // The new status, through the store and as plain SQL; a bad one refused.
+  MissionRecord incomplete = MakeSampleMission(6);
+  ASSERT_EQ(incomplete.status, MissionStatus::kIncompleteCoverage);
+  absl::StatusOr<SaveResult> saved = store->SaveMission(incomplete);
+  ASSERT_TRUE(saved.ok()) << saved.status();
+  EXPECT_EQ(store->GetMission(saved->id)->status,
+            MissionStatus::kIncompleteCoverage);
+  EXPECT_TRUE(ExecSql(conninfo,
+                      "UPDATE missions SET status = 'incomplete_coverage', "
+                      "completed = false WHERE id = 2")
+                  .ok());
+  absl::StatusOr<std::string> bad =
+      ExecSql(conninfo, "UPDATE missions SET status = 'done' WHERE id = 1");
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("missions_status_check"),
+            std::string::npos)
+      << bad.status();
+  for (const char* column :
+       {"collision_s", "object_distance_violations", "agents_done_at_s"}) {
+    absl::StatusOr<std::string> negative = ExecSql(
+        conninfo,
+        absl::StrCat("UPDATE missions SET ", column, " = -1 WHERE id = 1"));
+    EXPECT_FALSE(negative.ok()) << column;
+  }
+}
+
 TEST_F(PgStoreTest, MissionRoundTripsExactly) {
   for (uint64_t seed : {0, 1, 6}) {
     MissionRecord record = MakeSampleMission(seed);
@@ -151,6 +242,13 @@ TEST_F(PgStoreTest, MissionRoundTripsExactly) {
     record.run_index = static_cast<int>(seed);
     record.mean_delta_px_per_m =
         seed == 6 ? std::nullopt : record.mean_delta_px_per_m;
+    // Seed 6 ended with incomplete coverage (agents done); nothing else
+    // unset.
+    record.planned_delta_px_per_m =
+        seed == 6 ? std::nullopt : record.planned_delta_px_per_m;
+    record.collisions = static_cast<int64_t>(seed) + 1;
+    record.collision_s = 0.1 * (static_cast<double>(seed) + 1) / 3;
+    record.object_distance_violations = 1000000007LL * seed;
     record.config_json = R"({"note":"quotes \" and \\ and ünïcode","x":[1,2]})";
     absl::StatusOr<SaveResult> saved = store_->SaveMission(record);
     ASSERT_TRUE(saved.ok()) << saved.status();
@@ -160,6 +258,11 @@ TEST_F(PgStoreTest, MissionRoundTripsExactly) {
     record.id = saved->id;
     EXPECT_TRUE(*back == record) << "seed " << seed;
     EXPECT_EQ(ToJson(*back).dump(), ToJson(record).dump());
+    if (seed == 6) {
+      EXPECT_EQ(back->status, MissionStatus::kIncompleteCoverage);
+      EXPECT_TRUE(back->agents_done_at_s.has_value());
+      EXPECT_FALSE(back->planned_delta_px_per_m.has_value());
+    }
   }
   EXPECT_EQ(Count(conninfo_, "trajectories"), 3 * 8 * 600);
 }
@@ -282,7 +385,10 @@ TEST_F(PgStoreTest, ListMissionsFiltersPagesAndCounts) {
     MissionRecord r = MakeSampleMission(seed, shape);
     if (seed < 8) r.study = "s1";
     r.collisions = static_cast<int64_t>(seed % 5);
+    r.collision_s = 0.25 * static_cast<double>(seed % 5);
     r.separation_violations = static_cast<int64_t>(seed + 1);
+    r.object_distance_violations = static_cast<int64_t>(2 * seed + 1);
+    r.planned_delta_px_per_m = 400.0 + static_cast<double>(seed) / 3;
     ASSERT_TRUE(store_->SaveMission(r).ok());
   }
   auto list = [&](const MissionFilter& f) {
@@ -318,7 +424,15 @@ TEST_F(PgStoreTest, ListMissionsFiltersPagesAndCounts) {
   EXPECT_EQ(one.missions[0].k, 3);
   EXPECT_EQ(one.missions[0].drones, 6);
   EXPECT_EQ(one.missions[0].collisions, 2);
+  EXPECT_EQ(one.missions[0].collision_s, 0.5);
   EXPECT_EQ(one.missions[0].separation_violations, 3);
+  EXPECT_EQ(one.missions[0].object_distance_violations, 5);
+  EXPECT_EQ(one.missions[0].planned_delta_px_per_m, 400.0 + 2.0 / 3);
+  const MissionRecord two = MakeSampleMission(2);  // completed, seed % 3 != 0
+  EXPECT_EQ(one.missions[0].status, MissionStatus::kCompleted);
+  EXPECT_EQ(one.missions[0].mean_delta_px_per_m, two.mean_delta_px_per_m);
+  ASSERT_TRUE(two.agents_done_at_s.has_value());
+  EXPECT_EQ(one.missions[0].agents_done_at_s, two.agents_done_at_s);
 
   // Sample missions start 977 s apart with the seed.
   MissionFilter since;
@@ -506,6 +620,41 @@ TEST_F(PgStoreTest, UnreadableRowsNameColumnAndValue) {
   EXPECT_NE(inf.message().find("trajectories.yaw_rad"), std::string::npos)
       << inf;
   EXPECT_NE(inf.message().find("-Infinity"), std::string::npos) << inf;
+
+  ASSERT_TRUE(
+      ExecSql(conninfo_,
+              "UPDATE missions SET collision_s = 'NaN' WHERE id = " + id)
+          .ok());
+  absl::Status contact = store_->GetMission(saved->id).status();
+  EXPECT_EQ(contact.code(), absl::StatusCode::kDataLoss);
+  EXPECT_NE(contact.message().find("missions.collision_s of mission " + id +
+                                   " holds 'NaN'"),
+            std::string::npos)
+      << contact;
+  ASSERT_TRUE(
+      ExecSql(conninfo_, "UPDATE missions SET collision_s = 0 WHERE id = " + id)
+          .ok());
+
+  // A status this build does not know (a newer writer, say).
+  ASSERT_TRUE(ExecSql(conninfo_,
+                      "ALTER TABLE missions DROP CONSTRAINT "
+                      "missions_status_check; UPDATE missions SET status = "
+                      "'aborted' WHERE id = " +
+                          id)
+                  .ok());
+  absl::Status unknown = store_->GetMission(saved->id).status();
+  EXPECT_EQ(unknown.code(), absl::StatusCode::kDataLoss);
+  EXPECT_NE(unknown.message().find(
+                "missions.status of mission " + id +
+                " holds 'aborted': unknown status 'aborted' (known: "
+                "completed, time_limit, incomplete_coverage, failed, "
+                "interrupted)"),
+            std::string::npos)
+      << unknown;
+  ASSERT_TRUE(
+      ExecSql(conninfo_,
+              "UPDATE missions SET status = 'completed' WHERE id = " + id)
+          .ok());
 
   // A variant this build does not know (a newer writer, say).
   ASSERT_TRUE(ExecSql(conninfo_,

@@ -98,6 +98,38 @@ TEST_F(SpoolTest, InterruptedFlushDoesNotStoreTwice) {
   EXPECT_EQ(StoredCount(), 1);
 }
 
+// A mission spooled by an older simcov, before planned_delta_px_per_m,
+// agents_done_at_s, collision_s and object_distance_violations existed, is
+// stored by the flush with their defaults.
+TEST_F(SpoolTest, OldFormatFileIsStoredWithDefaults) {
+  fs::create_directories(SpoolDir());
+  const std::string uid = "3f0b6c1e-8d2a-4c55-9e7b-0a1d2c3e4f50";
+  std::ofstream(SpoolDir() + "/" + uid + ".json")
+      << ::simcov::storage::testing::OldFormatMissionJson();
+  absl::StatusOr<std::unique_ptr<Store>> store =
+      OpenStore(conninfo_, OpenOptions{.flush_spool = false});
+  ASSERT_TRUE(store.ok()) << store.status();
+  absl::StatusOr<FlushReport> report = FlushSpool(**store, SpoolDir());
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_EQ(report->stored, 1);
+  EXPECT_TRUE(report->rejected.empty())
+      << (report->rejected.empty() ? "" : report->rejected[0]);
+  EXPECT_TRUE(SpooledFiles(SpoolDir()).empty());
+  absl::StatusOr<MissionPage> page = (*store)->ListMissions(MissionFilter{});
+  ASSERT_TRUE(page.ok()) << page.status();
+  ASSERT_EQ(page->total, 1);
+  absl::StatusOr<MissionRecord> back =
+      (*store)->GetMission(page->missions[0].id);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->uid, uid);
+  EXPECT_EQ(back->collisions, 1);
+  EXPECT_EQ(back->separation_violations, 3);
+  EXPECT_EQ(back->collision_s, 0);
+  EXPECT_EQ(back->object_distance_violations, 0);
+  EXPECT_FALSE(back->planned_delta_px_per_m.has_value());
+  EXPECT_FALSE(back->agents_done_at_s.has_value());
+}
+
 TEST_F(SpoolTest, UnreadableFilesAreSetAsideWithTheReason) {
   fs::create_directories(SpoolDir());
   std::ofstream(SpoolDir() + "/broken.json") << "{not json";

@@ -51,13 +51,18 @@ struct MissionSummary {
   bool completed = false;
   double mission_time_s = 0;     // simulated seconds
   double coverage_fraction = 0;  // 0..1
-  std::optional<double> mean_delta_px_per_m;
+  // The fields of the same names of MissionRecord (units there).
+  std::optional<double> mean_delta_px_per_m;     // achieved (truth), px/m
+  std::optional<double> planned_delta_px_per_m;  // the plan's, px/m
+  std::optional<double> agents_done_at_s;        // simulated seconds
   std::optional<std::string> study;
   std::optional<int> run_index;
   Timestamp started_at{};
   double wall_time_s = 0;
-  int64_t collisions = 0;
-  int64_t separation_violations = 0;  // pairs closer than the 3 m minimum
+  int64_t collisions = 0;                  // contact episodes
+  double collision_s = 0;                  // time in contact, seconds
+  int64_t separation_violations = 0;       // drone pairs closer than 3 m
+  int64_t object_distance_violations = 0;  // drone < 3 m of geometry
 };
 
 struct MissionPage {

@@ -55,8 +55,9 @@ MissionRecord MakeSampleMission(uint64_t seed, const SampleShape& shape) {
   r.k = shape.k;
   r.drones = shape.drones;
   r.seed = seed;
-  r.status =
-      seed % 7 == 3 ? MissionStatus::kTimeLimit : MissionStatus::kCompleted;
+  r.status = seed % 7 == 3   ? MissionStatus::kTimeLimit
+             : seed % 7 == 6 ? MissionStatus::kIncompleteCoverage
+                             : MissionStatus::kCompleted;
   r.completed = r.status == MissionStatus::kCompleted;
   r.mission_time_s = shape.duration_s * uniform(0.8, 1.0);
   r.coverage_fraction = r.completed ? uniform(0.99, 1.0) : uniform(0.4, 0.9);
@@ -99,6 +100,23 @@ MissionRecord MakeSampleMission(uint64_t seed, const SampleShape& shape) {
   }
   r.collisions = 0;
   r.separation_violations = static_cast<int64_t>(seed % 3);
+  // The fields added later draw from their own generator, so that every
+  // other value stays what it was for the seed.
+  std::mt19937_64 later(seed * 0x5851f42d4c957f2dull + 7);
+  auto later_uniform = [&](double lo, double hi) {
+    return lo + (hi - lo) * std::uniform_real_distribution<double>(0, 1)(later);
+  };
+  r.planned_delta_px_per_m = later_uniform(180, 554.2562584220407);
+  // Agents done ends an incomplete-coverage mission, and most completed ones.
+  if (r.status == MissionStatus::kIncompleteCoverage ||
+      (r.completed && seed % 3 != 0)) {
+    r.agents_done_at_s = r.mission_time_s;
+  }
+  if (seed % 5 == 2) {
+    r.collisions = 2;
+    r.collision_s = later_uniform(0.05, 4);
+  }
+  r.object_distance_violations = static_cast<int64_t>(seed % 4);
   if (!shape.timelines) return r;
 
   constexpr Role kRoles[] = {Role::kExplore, Role::kObserve, Role::kAuction,
@@ -147,6 +165,33 @@ MissionRecord MakeSampleMission(uint64_t seed, const SampleShape& shape) {
     }
   }
   return r;
+}
+
+std::string OldFormatMissionJson() {
+  // Keys as mission_json.cc wrote them up to schema version 2.
+  return R"({"captures":[{"drone_ids":[1,2],"group_id":1,"object_id":"block-1",)"
+         R"("partition_corners_m":[[0.0,0.0,2.0],[6.5,0.0,2.0],[6.5,0.0,7.0],)"
+         R"([0.0,0.0,7.0]],"reason":"","tick":2410,"valid":true}],)"
+         R"("collisions":1,"completed":true,"config":{"k":2,"m":2,)"
+         R"("tick_s":0.05},"coverage_fraction":0.995,"drone_stats":[{)"
+         R"("auction_s":12.0,"cover_s":80.5,"distance_m":640.25,"explore_s":)"
+         R"(60.0,"id":1,"observe_s":30.0},{"auction_s":10.0,"cover_s":82.5,)"
+         R"("distance_m":610.75,"explore_s":62.0,"id":2,"observe_s":28.0}],)"
+         R"("drones":2,"ended_at":"2026-12-01T08:00:09.500000Z","id":17,"k":2,)"
+         R"("mean_delta_px_per_m":312.5,"messages":{"by_type":{"bid":{)"
+         R"("delivered":40,"dropped":2,"sent":42}},"delivered":40,"dropped":2,)"
+         R"("sent":42},"mission_time_s":182.5,"objects":[{"covered_at_s":150.0,)"
+         R"("detected_at_s":20.5,"id":"block-1","ready_at_s":45.0}],)"
+         R"("role_intervals":[{"drone_id":1,"end_s":60.0,"role":"explore",)"
+         R"("start_s":0.0}],"run_index":0,"scenario":"scenario-a",)"
+         R"("scenario_hash":"00000000000000aa","seed":7,)"
+         R"("separation_violations":3,"sim_speed_factor":19.2,)"
+         R"("software_version":"0.1.0","started_at":)"
+         R"("2026-12-01T08:00:00.000000Z","status":"completed","study":)"
+         R"("old-study","trajectories":[{"drone_id":1,"t_s":0.0,"x_m":0.0,)"
+         R"("y_m":0.0,"yaw_rad":0.0,"z_m":0.0}],)"
+         R"("uid":"3f0b6c1e-8d2a-4c55-9e7b-0a1d2c3e4f50","variant":"AD",)"
+         R"("wall_time_s":9.5})";
 }
 
 }  // namespace simcov::storage::testing
