@@ -1325,7 +1325,20 @@ absl::StatusOr<StudySummary> PgStore::SummariseStudy(const std::string& name) {
                    "stddev_samp(mission_time_s) FILTER (WHERE completed), "
                    "count(mean_delta_px_per_m) FILTER (WHERE completed), "
                    "avg(mean_delta_px_per_m) FILTER (WHERE completed), "
-                   "stddev_samp(mean_delta_px_per_m) FILTER (WHERE completed) "
+                   "stddev_samp(mean_delta_px_per_m) FILTER (WHERE completed), "
+                   "count(*) FILTER (WHERE status = 'time_limit') "
+                   "AS time_limit, "
+                   "count(*) FILTER (WHERE status = 'incomplete_coverage') "
+                   "AS incomplete_coverage, "
+                   "count(*) FILTER (WHERE status = 'failed') AS failed, "
+                   "count(*) FILTER (WHERE status = 'interrupted') "
+                   "AS interrupted, "
+                   "count(*) FILTER (WHERE collisions > 0) AS with_collision, "
+                   "sum(collisions) AS collisions, "
+                   "sum(collision_s) AS collision_s, "
+                   "sum(separation_violations) AS separation_violations, "
+                   "sum(object_distance_violations) "
+                   "AS object_distance_violations "
                    "FROM missions WHERE study_id = $1::bigint "
                    "GROUP BY scenario, variant, k, drones "
                    "ORDER BY scenario COLLATE \"C\", ",
@@ -1347,6 +1360,15 @@ absl::StatusOr<StudySummary> PgStore::SummariseStudy(const std::string& name) {
     c.completed = r.Integer<int64_t>(5);
     c.mission_time_s = ReadStat(r, 6, 7, 8);
     c.mean_delta_px_per_m = ReadStat(r, 9, 10, 11);
+    c.time_limit = r.Integer<int64_t>(12);
+    c.incomplete_coverage = r.Integer<int64_t>(13);
+    c.failed = r.Integer<int64_t>(14);
+    c.interrupted = r.Integer<int64_t>(15);
+    c.with_collision = r.Integer<int64_t>(16);
+    c.collisions = r.Integer<int64_t>(17);
+    c.collision_s = r.Double(18);
+    c.separation_violations = r.Integer<int64_t>(19);
+    c.object_distance_violations = r.Integer<int64_t>(20);
     if (!status.ok()) return status;
     summary.cells.push_back(std::move(c));
   }

@@ -530,20 +530,34 @@ TEST_F(PgStoreTest, ListMissionsPagesByCursorLikeByOffset) {
 }
 
 TEST_F(PgStoreTest, StudySummaryAndResume) {
-  // Cell (A, AD, k=2, m=8): mission times t0..t2; one more incomplete run.
+  // Cell (A, AD, k=2, m=8): mission times t0..t2; two more runs that did
+  // not complete (time limit, incomplete coverage). Safety per run:
+  const int64_t collisions[] = {0, 2, 0, 1, 0};
+  const double collision_s[] = {0, 1.25, 0, 0.5, 0};
+  const int64_t separation[] = {1, 0, 3, 0, 0};
+  const int64_t object_distance[] = {0, 0, 2, 5, 4};
   std::vector<double> times;
-  for (int run = 0; run < 4; ++run) {
+  for (int run = 0; run < 5; ++run) {
     MissionRecord r = Small(static_cast<uint64_t>(4 * run));  // A, AD
     r.uid = NewUuid();
     r.study = "paper";
     r.run_index = run;
+    r.agents_done_at_s.reset();
     if (run == 3) {
       r.status = MissionStatus::kTimeLimit;
       r.completed = false;
+    } else if (run == 4) {
+      r.status = MissionStatus::kIncompleteCoverage;
+      r.completed = false;
+      r.agents_done_at_s = r.mission_time_s;
     } else {
       times.push_back(r.mission_time_s);
     }
-    ASSERT_TRUE(store_->SaveMission(r).ok());
+    r.collisions = collisions[run];
+    r.collision_s = collision_s[run];
+    r.separation_violations = separation[run];
+    r.object_distance_violations = object_distance[run];
+    SIMCOV_ASSERT_OK(store_->SaveMission(r).status());
   }
   MissionRecord ob = Small(1);  // B, OB
   ob.study = "paper";
@@ -556,8 +570,18 @@ TEST_F(PgStoreTest, StudySummaryAndResume) {
   const StudyCell& ad = summary->cells[0];
   EXPECT_EQ(ad.scenario, "A");
   EXPECT_EQ(ad.variant, Variant::kAD);
-  EXPECT_EQ(ad.runs, 4);
+  EXPECT_EQ(ad.runs, 5);
   EXPECT_EQ(ad.completed, 3);
+  EXPECT_EQ(ad.time_limit, 1);
+  EXPECT_EQ(ad.incomplete_coverage, 1);
+  EXPECT_EQ(ad.failed, 0);
+  EXPECT_EQ(ad.interrupted, 0);
+  // Safety over all five runs, whatever their end.
+  EXPECT_EQ(ad.with_collision, 2);
+  EXPECT_EQ(ad.collisions, 3);
+  EXPECT_EQ(ad.collision_s, 1.75);
+  EXPECT_EQ(ad.separation_violations, 4);
+  EXPECT_EQ(ad.object_distance_violations, 11);
   const double mean = (times[0] + times[1] + times[2]) / 3;
   double var = 0;
   for (double t : times) var += (t - mean) * (t - mean);
@@ -566,6 +590,8 @@ TEST_F(PgStoreTest, StudySummaryAndResume) {
   EXPECT_EQ(ad.mission_time_s.n, 3);
   EXPECT_EQ(summary->cells[1].scenario, "B");
   EXPECT_EQ(summary->cells[1].mission_time_s.stddev, 0);  // n = 1
+  EXPECT_EQ(summary->cells[1].runs, 1);
+  EXPECT_EQ(summary->cells[1].with_collision, 0);
   ASSERT_EQ(summary->delta_by_variant.size(), 2u);
   EXPECT_EQ(summary->delta_by_variant[0].variant, Variant::kAD);
   EXPECT_EQ(summary->delta_by_variant[1].variant, Variant::kOB);
@@ -576,7 +602,7 @@ TEST_F(PgStoreTest, StudySummaryAndResume) {
              .drones = 8,
              .run_index = 2};
   EXPECT_TRUE(*store_->HasRun("paper", key));
-  key.run_index = 4;
+  key.run_index = 5;
   EXPECT_FALSE(*store_->HasRun("paper", key));
   key.run_index = 2;
   EXPECT_FALSE(*store_->HasRun("other", key));
@@ -584,7 +610,7 @@ TEST_F(PgStoreTest, StudySummaryAndResume) {
   absl::StatusOr<std::vector<StudyInfo>> studies = store_->ListStudies();
   ASSERT_TRUE(studies.ok()) << studies.status();
   ASSERT_EQ(studies->size(), 1u);
-  EXPECT_EQ((*studies)[0].missions, 5);
+  EXPECT_EQ((*studies)[0].missions, 6);
   EXPECT_EQ((*studies)[0].completed, 4);
   EXPECT_EQ(store_->SummariseStudy("nope").status().code(),
             absl::StatusCode::kNotFound);

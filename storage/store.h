@@ -96,8 +96,19 @@ struct StudyCell {
   int drones = 1;
   int64_t runs = 0;       // stored missions, completed or not
   int64_t completed = 0;  // completed missions
-  Stat mission_time_s;    // over completed missions
-  Stat mean_delta_px_per_m;
+  // The other ends (runs is the sum of the five counts).
+  int64_t time_limit = 0;
+  int64_t incomplete_coverage = 0;
+  int64_t failed = 0;
+  int64_t interrupted = 0;
+  Stat mission_time_s;       // over completed missions
+  Stat mean_delta_px_per_m;  // over completed missions, achieved (truth)
+  // Safety, over every mission of the cell whatever its end.
+  int64_t with_collision = 0;         // missions with at least one collision
+  int64_t collisions = 0;             // contact episodes, summed
+  double collision_s = 0;             // time in contact, summed, seconds
+  int64_t separation_violations = 0;  // summed
+  int64_t object_distance_violations = 0;  // summed
 };
 
 // δ by variant over all scenarios, k and m (the paper's Fig. 6c).
