@@ -57,8 +57,13 @@ PairedFigures Figures(const std::string& label,
     f.with_collision_study += p.study->collisions > 0;
     f.collisions_baseline += p.baseline->collisions;
     f.collisions_study += p.study->collisions;
+    f.collision_s_baseline += p.baseline->collision_s;
+    f.collision_s_study += p.study->collision_s;
     f.separation_violations_baseline += p.baseline->separation_violations;
     f.separation_violations_study += p.study->separation_violations;
+    f.object_distance_violations_baseline +=
+        p.baseline->object_distance_violations;
+    f.object_distance_violations_study += p.study->object_distance_violations;
     if (p.baseline->completed && p.study->completed &&
         p.baseline->mission_time_s > 0) {
       ratios.push_back(p.study->mission_time_s / p.baseline->mission_time_s);
@@ -88,9 +93,14 @@ nlohmann::json FiguresJson(const PairedFigures& f) {
         {"study", f.with_collision_study}}},
       {"collisions",
        {{"baseline", f.collisions_baseline}, {"study", f.collisions_study}}},
+      {"collision_s",
+       {{"baseline", f.collision_s_baseline}, {"study", f.collision_s_study}}},
       {"separation_violations",
        {{"baseline", f.separation_violations_baseline},
         {"study", f.separation_violations_study}}},
+      {"object_distance_violations",
+       {{"baseline", f.object_distance_violations_baseline},
+        {"study", f.object_distance_violations_study}}},
       {"both_completed", f.both_completed}};
   if (f.both_completed > 0) {
     j["time_ratio"] = {{"mean", f.time_ratio_mean},
@@ -180,9 +190,10 @@ std::string FormatComparison(const Comparison& c) {
       "%s against %s (baseline): %d pairs; unpaired: %d of %s, %d of %s\n\n",
       c.study, c.baseline, c.all.pairs, c.unpaired_study, c.study,
       c.unpaired_baseline, c.baseline);
-  out += absl::StrFormat("%-24s %5s %11s %15s %11s %11s %28s\n", "CELL",
-                         "PAIRS", "COMPLETED", "WITH COLLISION", "COLLISIONS",
-                         "SEP. VIOL.", "TIME RATIO mean/median (n)");
+  out += absl::StrFormat("%-24s %5s %11s %15s %11s %13s %11s %11s %28s\n",
+                         "CELL", "PAIRS", "COMPLETED", "WITH COLLISION",
+                         "COLLISIONS", "CONTACT s", "SEP. VIOL.", "OBJ. VIOL.",
+                         "TIME RATIO mean/median (n)");
   auto row = [&](const PairedFigures& f) {
     const std::string ratio =
         f.both_completed > 0
@@ -190,13 +201,17 @@ std::string FormatComparison(const Comparison& c) {
                               f.time_ratio_median, f.both_completed)
             : std::string("-");
     out += absl::StrFormat(
-        "%-24s %5d %11s %15s %11s %11s %28s\n", f.label, f.pairs,
+        "%-24s %5d %11s %15s %11s %13s %11s %11s %28s\n", f.label, f.pairs,
         absl::StrFormat("%d -> %d", f.completed_baseline, f.completed_study),
         absl::StrFormat("%d -> %d", f.with_collision_baseline,
                         f.with_collision_study),
         absl::StrFormat("%d -> %d", f.collisions_baseline, f.collisions_study),
+        absl::StrFormat("%.1f -> %.1f", f.collision_s_baseline,
+                        f.collision_s_study),
         absl::StrFormat("%d -> %d", f.separation_violations_baseline,
                         f.separation_violations_study),
+        absl::StrFormat("%d -> %d", f.object_distance_violations_baseline,
+                        f.object_distance_violations_study),
         ratio);
   };
   for (const PairedFigures& f : c.groups) row(f);

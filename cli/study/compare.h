@@ -22,7 +22,10 @@ struct PairedFigures {
   // Missions with at least one collision, and collisions in all.
   int with_collision_baseline = 0, with_collision_study = 0;
   int64_t collisions_baseline = 0, collisions_study = 0;
+  double collision_s_baseline = 0, collision_s_study = 0;  // in contact, s
   int64_t separation_violations_baseline = 0, separation_violations_study = 0;
+  int64_t object_distance_violations_baseline = 0,
+          object_distance_violations_study = 0;
   // Mission time of the study over the baseline's, pairs both completed.
   int both_completed = 0;
   double time_ratio_mean = 0, time_ratio_median = 0;

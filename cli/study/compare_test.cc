@@ -23,7 +23,9 @@ MissionSummary M(int64_t id, Variant variant, int k, uint64_t seed,
   m.completed = completed;
   m.mission_time_s = time_s;
   m.collisions = collisions;
+  m.collision_s = 0.75 * static_cast<double>(collisions);
   m.separation_violations = collisions * 2;
+  m.object_distance_violations = collisions * 3 + 1;
   return m;
 }
 
@@ -52,6 +54,12 @@ TEST(CompareTest, PairsBySeedAndCountsPerGroup) {
   EXPECT_EQ(c->all.collisions_baseline, 3);
   EXPECT_EQ(c->all.collisions_study, 1);
   EXPECT_EQ(c->all.separation_violations_baseline, 6);
+  EXPECT_EQ(c->all.separation_violations_study, 2);
+  // Contact time and object-distance violations of the three pairs.
+  EXPECT_DOUBLE_EQ(c->all.collision_s_baseline, 2.25);
+  EXPECT_DOUBLE_EQ(c->all.collision_s_study, 0.75);
+  EXPECT_EQ(c->all.object_distance_violations_baseline, 12);  // 7 + 4 + 1
+  EXPECT_EQ(c->all.object_distance_violations_study, 6);      // 1 + 1 + 4
   // Time ratios of pairs both completed only: 1.1 and 0.5.
   EXPECT_EQ(c->all.both_completed, 2);
   EXPECT_DOUBLE_EQ(c->all.time_ratio_mean, 0.8);
@@ -70,9 +78,18 @@ TEST(CompareTest, PairsBySeedAndCountsPerGroup) {
   EXPECT_NE(table.find("on against off (baseline): 3 pairs"), std::string::npos)
       << table;
   EXPECT_NE(table.find("2 -> 3"), std::string::npos) << table;
+  EXPECT_NE(table.find("CONTACT s"), std::string::npos) << table;
+  EXPECT_NE(table.find("OBJ. VIOL."), std::string::npos) << table;
+  EXPECT_NE(table.find("2.2 -> 0.8"), std::string::npos) << table;
+  EXPECT_NE(table.find("12 -> 6"), std::string::npos) << table;
   const nlohmann::json j = nlohmann::json::parse(ComparisonJson(*c));
   EXPECT_EQ(j.at("all").at("pairs"), 3);
   EXPECT_EQ(j.at("all").at("missions_with_collision").at("study"), 1);
+  EXPECT_DOUBLE_EQ(j.at("all").at("collision_s").at("baseline").get<double>(),
+                   2.25);
+  EXPECT_EQ(j.at("all").at("object_distance_violations").at("study"), 6);
+  EXPECT_EQ(j.at("groups")[0].at("object_distance_violations").at("baseline"),
+            11);  // AD pairs: 7 + 4
   EXPECT_DOUBLE_EQ(j.at("all").at("time_ratio").at("median").get<double>(),
                    0.8);
   EXPECT_EQ(j.at("groups").size(), 2u);
