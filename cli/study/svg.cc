@@ -20,6 +20,41 @@ std::string TickLabel(double v) {
 constexpr double kMarginLeft = 64, kMarginRight = 16, kMarginTop = 48,
                  kMarginBottom = 64;
 
+constexpr char kIncompleteColor[] = "#c25e00";
+constexpr char kCollisionColor[] = "#b00020";
+constexpr double kLegendLineH = 16;  // one legend line, pixels
+
+// Rough width of `text` at `size_px` (Helvetica averages about 0.55 em).
+double TextWidth(absl::string_view text, double size_px) {
+  size_t chars = 0;
+  for (char c : text) chars += (c & 0xC0) != 0x80;
+  return 0.55 * size_px * static_cast<double>(chars);
+}
+
+std::string MarkAttrs(absl::string_view cls, absl::string_view cell) {
+  return absl::StrCat("class=\"", cls, "\" data-cell=\"", XmlEscape(cell),
+                      "\"");
+}
+
+// A cell whose missions did not all complete: a triangle centred at (x, y).
+void IncompleteMark(Svg& svg, double x, double y, absl::string_view cell,
+                    absl::string_view title) {
+  svg.Polygon({{x, y - 5}, {x + 5, y + 4}, {x - 5, y + 4}}, kIncompleteColor,
+              cell.empty() ? "" : MarkAttrs("incomplete", cell), title);
+}
+
+// A cell with a collision: a diamond centred at (x, y).
+void CollisionMark(Svg& svg, double x, double y, absl::string_view cell,
+                   absl::string_view title) {
+  svg.Polygon({{x, y - 5}, {x + 5, y}, {x, y + 5}, {x - 5, y}}, kCollisionColor,
+              cell.empty() ? "" : MarkAttrs("collision", cell), title);
+}
+
+constexpr char kIncompleteLegend[] =
+    "some missions of the cell did not complete: the bar is the mean of the "
+    "completed ones (none completed: marker at the axis)";
+constexpr char kCollisionLegend[] = "missions of the cell had a collision";
+
 }  // namespace
 
 std::string XmlEscape(absl::string_view text) {
@@ -69,6 +104,23 @@ void Svg::Line(double x1, double y1, double x2, double y2,
                   attrs.empty() ? "" : " ", attrs, "/>\n");
 }
 
+void Svg::Polygon(const std::vector<std::array<double, 2>>& points,
+                  absl::string_view fill, absl::string_view attrs,
+                  absl::string_view title) {
+  std::string list;
+  for (const auto& [x, y] : points) {
+    absl::StrAppend(&list, list.empty() ? "" : " ", Num(x), ",", Num(y));
+  }
+  absl::StrAppend(&body_, "<polygon points=\"", list, "\" fill=\"",
+                  XmlEscape(fill), "\"", attrs.empty() ? "" : " ", attrs);
+  if (title.empty()) {
+    absl::StrAppend(&body_, "/>\n");
+  } else {
+    absl::StrAppend(&body_, "><title>", XmlEscape(title),
+                    "</title></polygon>\n");
+  }
+}
+
 void Svg::Text(double x, double y, absl::string_view text, double size_px,
                absl::string_view anchor, absl::string_view attrs) {
   absl::StrAppend(&body_, "<text x=\"", Num(x), "\" y=\"", Num(y),
@@ -110,24 +162,42 @@ std::string GroupedBarChart(const std::string& title,
                             const std::vector<LegendEntry>& legend,
                             const std::optional<ReferenceLine>& reference) {
   constexpr double kBarW = 14, kGroupGap = 14, kPanelGap = 28, kPlotH = 260;
+  // Room above the highest bar for its markers, pixels.
+  constexpr double kMarksH = 24;
   double max_value = reference ? reference->value : 0;
+  double max_marked = 0;  // highest bar top that carries a marker
+  bool any_incomplete = false, any_collided = false;
   std::vector<double> panel_w;
   for (const BarPanel& panel : panels) {
     double w = kGroupGap;
     for (const BarGroup& g : panel.groups) {
       w += std::max<size_t>(1, g.bars.size()) * kBarW + kGroupGap;
       for (const Bar& b : g.bars) {
-        max_value = std::max(max_value, b.value + b.error.value_or(0));
+        const double top = b.missing ? 0 : b.value + b.error.value_or(0);
+        max_value = std::max(max_value, top);
+        any_incomplete |= !b.not_completed.empty();
+        any_collided |= !b.collided.empty();
+        if (!b.not_completed.empty() || !b.collided.empty()) {
+          max_marked = std::max(max_marked, top);
+        }
       }
     }
     panel_w.push_back(std::max(w, 80.0));
   }
+  max_value = std::max(max_value, max_marked * kPlotH / (kPlotH - kMarksH));
   double plots_w = 0;
   for (double w : panel_w) plots_w += w;
   plots_w += kPanelGap * std::max<size_t>(0, panels.size() - 1);
-  const double width = std::max(kMarginLeft + plots_w + kMarginRight,
-                                120.0 + 70 * legend.size());
-  const double height = kMarginTop + kPlotH + kMarginBottom + 20;
+  std::vector<std::pair<bool, const char*>> mark_legend;  // incomplete?, text
+  if (any_incomplete) mark_legend.push_back({true, kIncompleteLegend});
+  if (any_collided) mark_legend.push_back({false, kCollisionLegend});
+  double width = std::max(kMarginLeft + plots_w + kMarginRight,
+                          120.0 + 70 * legend.size());
+  for (const auto& [incomplete, text] : mark_legend) {
+    width = std::max(width, kMarginLeft + 18 + TextWidth(text, 11) + 8);
+  }
+  const double height = kMarginTop + kPlotH + kMarginBottom + 20 +
+                        kLegendLineH * mark_legend.size();
   Svg svg(width, height);
   svg.Text(width / 2, 20, title, 15, "middle", "font-weight=\"bold\"");
 
@@ -157,13 +227,28 @@ std::string GroupedBarChart(const std::string& title,
       for (size_t b = 0; b < g.bars.size(); ++b) {
         const Bar& bar = g.bars[b];
         const double bx = gx + b * kBarW;
+        const double cx = bx + kBarW / 2;
+        double mark_y = y0 - 8;
+        if (bar.missing) {
+          svg.Rect(bx + 1, y0 - 2, kBarW - 2, 2, "#bbbbbb",
+                   MarkAttrs("missing", bar.cell));
+        } else {
+          mark_y = y_of(bar.value + bar.error.value_or(0)) - 8;
+        }
+        if (!bar.not_completed.empty()) {
+          IncompleteMark(svg, cx, mark_y, bar.cell, bar.not_completed);
+          mark_y -= 11;
+        }
+        if (!bar.collided.empty()) {
+          CollisionMark(svg, cx, mark_y, bar.cell, bar.collided);
+        }
+        if (bar.missing) continue;
         svg.Rect(bx + 1, y_of(bar.value), kBarW - 2, y0 - y_of(bar.value),
                  bar.color,
                  absl::StrCat("class=\"bar\" data-cell=\"", XmlEscape(bar.cell),
                               "\" data-value=\"",
                               absl::StrFormat("%.6g", bar.value), "\""));
         if (bar.error && *bar.error > 0) {
-          const double cx = bx + kBarW / 2;
           const double lo = std::max(0.0, bar.value - *bar.error);
           const double hi = bar.value + *bar.error;
           svg.Line(cx, y_of(lo), cx, y_of(hi), "#000000", 1, "class=\"error\"");
@@ -184,26 +269,59 @@ std::string GroupedBarChart(const std::string& title,
              reference->label, 10, "end", "fill=\"#b00020\"");
   }
   double lx = kMarginLeft;
-  const double ly = height - 22;
+  const double ly = height - 22 - kLegendLineH * mark_legend.size();
   for (const LegendEntry& e : legend) {
     svg.Rect(lx, ly - 10, 12, 12, e.color);
     svg.Text(lx + 16, ly, e.name, 11);
     lx += 70;
+  }
+  double my = ly;
+  for (const auto& [incomplete, text] : mark_legend) {
+    my += kLegendLineH;
+    if (incomplete) {
+      IncompleteMark(svg, kMarginLeft + 6, my - 4, "", "");
+    } else {
+      CollisionMark(svg, kMarginLeft + 6, my - 4, "", "");
+    }
+    svg.Text(kMarginLeft + 18, my, text, 11, "start", "class=\"mark-legend\"");
   }
   return svg.Render();
 }
 
 std::string TimelineChart(const std::string& title, const std::string& subtitle,
                           const std::vector<TimelineRow>& rows, double x_min_s,
-                          double x_max_s) {
+                          double x_max_s, const CellMarks& marks) {
   constexpr double kRowH = 26, kPlotW = 560, kLeft = 110;
   if (!(x_max_s > x_min_s)) x_max_s = x_min_s + 1;
+  std::vector<std::pair<bool, std::string>> mark_legend;  // incomplete?, text
+  if (!marks.not_completed.empty()) {
+    mark_legend.push_back(
+        {true, absl::StrCat("its cell: ", marks.not_completed,
+                            "; the mission shown is one that completed")});
+  }
+  if (!marks.collided.empty()) {
+    mark_legend.push_back({false, absl::StrCat("its cell: ", marks.collided)});
+  }
   const double plot_h = std::max<size_t>(1, rows.size()) * kRowH;
-  const double width = kLeft + kPlotW + kMarginRight + 10;
-  const double height = kMarginTop + 16 + plot_h + kMarginBottom;
+  double width = kLeft + kPlotW + kMarginRight + 10;
+  for (const auto& [incomplete, text] : mark_legend) {
+    width = std::max(width, kLeft + 16 + TextWidth(text, 11) + 8);
+  }
+  const double height = kMarginTop + 16 + plot_h + kMarginBottom +
+                        kLegendLineH * mark_legend.size();
   Svg svg(width, height);
   svg.Text(width / 2, 20, title, 15, "middle", "font-weight=\"bold\"");
   svg.Text(width / 2, 38, subtitle, 11, "middle", "fill=\"#444444\"");
+  // The cell's markers at the top right corner of the plot.
+  double mx = kLeft + kPlotW - 6;
+  for (const auto& [incomplete, text] : mark_legend) {
+    if (incomplete) {
+      IncompleteMark(svg, mx, kMarginTop + 4, marks.cell, marks.not_completed);
+    } else {
+      CollisionMark(svg, mx, kMarginTop + 4, marks.cell, marks.collided);
+    }
+    mx -= 14;
+  }
   const double top = kMarginTop + 16;
   auto x_of = [&](double t) {
     return kLeft + (std::clamp(t, x_min_s, x_max_s) - x_min_s) /
@@ -243,13 +361,23 @@ std::string TimelineChart(const std::string& title, const std::string& subtitle,
                "class=\"capture\"");
     }
   }
-  const double ly = height - 14;
+  const double ly = height - 14 - kLegendLineH * mark_legend.size();
   svg.Rect(kLeft, ly - 10, 12, 12, "#c6d4e1");
   svg.Text(kLeft + 16, ly, "detected to ready", 11);
   svg.Rect(kLeft + 140, ly - 10, 12, 12, "#1f5f99");
   svg.Text(kLeft + 156, ly, "ready to covered", 11);
   svg.Line(kLeft + 280, ly - 10, kLeft + 280, ly + 2, "#f2a900", 2);
   svg.Text(kLeft + 288, ly, "capture", 11);
+  double my = ly;
+  for (const auto& [incomplete, text] : mark_legend) {
+    my += kLegendLineH;
+    if (incomplete) {
+      IncompleteMark(svg, kLeft + 6, my - 4, "", "");
+    } else {
+      CollisionMark(svg, kLeft + 6, my - 4, "", "");
+    }
+    svg.Text(kLeft + 16, my, text, 11, "start", "class=\"mark-legend\"");
+  }
   return svg.Render();
 }
 

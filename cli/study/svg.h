@@ -1,10 +1,13 @@
 // Hand-written SVG for the study figures: a small document writer and the
 // two chart kinds the paper uses (grouped bars with error bars, horizontal
 // timelines). Every data bar carries class="bar" and a data-cell attribute
-// naming what it shows, so the figures can be checked by tools.
+// naming what it shows, so the figures can be checked by tools; so do the
+// markers of cells whose missions did not all complete (class="incomplete")
+// or had a collision (class="collision"), each explained by a legend line.
 #ifndef SIMCOV_CLI_STUDY_SVG_H_
 #define SIMCOV_CLI_STUDY_SVG_H_
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +31,11 @@ class Svg {
   void Line(double x1, double y1, double x2, double y2,
             absl::string_view stroke, double width_px = 1,
             absl::string_view attrs = "");
+  // A closed polygon through `points` ({x, y} pixels); `title` (escaped
+  // here) becomes its tooltip when not empty.
+  void Polygon(const std::vector<std::array<double, 2>>& points,
+               absl::string_view fill, absl::string_view attrs = "",
+               absl::string_view title = "");
   // anchor: "start", "middle" or "end".
   void Text(double x, double y, absl::string_view text, double size_px = 12,
             absl::string_view anchor = "start", absl::string_view attrs = "");
@@ -49,6 +57,16 @@ struct Bar {
   std::string color;            // fill, "#rrggbb"
   std::string cell;  // data-cell attribute, e.g. "scenario-a AD k=2 m=4"
   std::string note;  // tooltip text (e.g. "n = 10")
+  // No value to draw (no completed mission in the cell): the bar's place
+  // holds only its markers, at the axis.
+  bool missing = false;
+  // Non-empty when the cell holds missions that did not complete, saying
+  // how many and how they ended: a triangle above the bar, with this as
+  // its tooltip.
+  std::string not_completed{};
+  // Non-empty when missions of the cell had a collision, saying how many:
+  // a diamond above the bar, with this as its tooltip.
+  std::string collided{};
 };
 
 struct BarGroup {
@@ -71,7 +89,8 @@ struct ReferenceLine {
   std::string label;  // e.g. "δ_max 554.3"
 };
 
-// Panels side by side sharing one y axis (starting at 0).
+// Panels side by side sharing one y axis (starting at 0). When a bar has a
+// marker, the legend gains a line explaining it.
 std::string GroupedBarChart(const std::string& title,
                             const std::string& y_label,
                             const std::vector<BarPanel>& panels,
@@ -87,10 +106,18 @@ struct TimelineRow {
   std::string cell;               // data-cell of the bar
 };
 
-// Horizontal bars over [x_min_s, x_max_s] (simulated seconds).
+// What a timeline's mission stands for: the cell it was picked from.
+struct CellMarks {
+  std::string cell{};           // data-cell of the markers, e.g. "m=4"
+  std::string not_completed{};  // as Bar::not_completed, for the cell
+  std::string collided{};       // as Bar::collided, for the cell
+};
+
+// Horizontal bars over [x_min_s, x_max_s] (simulated seconds). The cell's
+// markers, if any, stand beside the title with a legend line each.
 std::string TimelineChart(const std::string& title, const std::string& subtitle,
                           const std::vector<TimelineRow>& rows, double x_min_s,
-                          double x_max_s);
+                          double x_max_s, const CellMarks& marks = {});
 
 }  // namespace simcov::study
 

@@ -69,6 +69,80 @@ TEST(Svg, GroupedBarChartHasOneBarPerValue) {
   EXPECT_NE(out.find("data-value=\"303\""), std::string::npos);
 }
 
+TEST(Svg, MarksCellsThatDidNotCompleteOrCollided) {
+  auto bar = [](std::string label, double value, std::string cell) {
+    return Bar{.label = std::move(label),
+               .value = value,
+               .error = 5,
+               .color = "#123456",
+               .cell = std::move(cell),
+               .note = "n = 3"};
+  };
+  BarPanel panel;
+  panel.groups.push_back(
+      {.label = "k=1",
+       .bars = {bar("AD", 100, "plain"), bar("OB", 120, "late"),
+                bar("SB", 90, "hit"), bar("FP", 0, "none <done>")}});
+  std::vector<Bar>& bars = panel.groups[0].bars;
+  bars[1].not_completed = "1 of 3 missions did not complete (1 time limit)";
+  bars[2].collided = "2 collisions in 1 of 3 missions";
+  bars[3].missing = true;
+  bars[3].not_completed =
+      "3 of 3 missions did not complete (3 incomplete coverage)";
+  bars[3].collided = "1 collision in 1 of 3 missions";
+  const std::string out = GroupedBarChart("t", "y", {panel}, {});
+  EXPECT_EQ(XmlProblem(out), "") << out;
+  EXPECT_EQ(CountOf(out, "class=\"bar\""), 3);  // FP has no value to draw
+  EXPECT_EQ(CountOf(out, "class=\"missing\""), 1);
+  EXPECT_EQ(CountOf(out, "class=\"incomplete\""), 2);
+  EXPECT_EQ(CountOf(out, "class=\"collision\""), 2);
+  EXPECT_NE(out.find("class=\"incomplete\" data-cell=\"late\""),
+            std::string::npos);
+  EXPECT_NE(out.find("class=\"collision\" data-cell=\"none &lt;done&gt;\""),
+            std::string::npos);
+  EXPECT_NE(out.find("<title>1 of 3 missions did not complete (1 time "
+                     "limit)</title>"),
+            std::string::npos);
+  // One legend line per kind of marker.
+  EXPECT_EQ(CountOf(out, "class=\"mark-legend\""), 2);
+  EXPECT_NE(out.find("the bar is the mean of the completed ones"),
+            std::string::npos);
+
+  // Without markers, no legend line for them.
+  panel.groups[0].bars.resize(1);
+  const std::string plain = GroupedBarChart("t", "y", {panel}, {});
+  EXPECT_EQ(CountOf(plain, "class=\"mark-legend\""), 0);
+  EXPECT_EQ(CountOf(plain, "<polygon"), 0);
+}
+
+TEST(Svg, TimelineMarksItsCell) {
+  std::vector<TimelineRow> rows(1);
+  rows[0] = {.label = "block-1",
+             .detected_s = 5,
+             .ready_s = 10,
+             .covered_s = 50,
+             .capture_s = {50},
+             .cell = "b1"};
+  const std::string plain = TimelineChart("Fig", "sub", rows, 0, 60);
+  EXPECT_EQ(CountOf(plain, "<polygon"), 0);
+  const std::string out = TimelineChart(
+      "Fig", "sub", rows, 0, 60,
+      {.cell = "scenario-a AD k=2 m=4",
+       .not_completed = "1 of 4 missions did not complete (1 time limit)",
+       .collided = "1 collision in 1 of 4 missions"});
+  EXPECT_EQ(XmlProblem(out), "") << out;
+  EXPECT_EQ(CountOf(out,
+                    "class=\"incomplete\" data-cell=\"scenario-a AD "
+                    "k=2 m=4\""),
+            1);
+  EXPECT_EQ(CountOf(out, "class=\"collision\""), 1);
+  EXPECT_EQ(CountOf(out, "class=\"mark-legend\""), 2);
+  EXPECT_NE(out.find("its cell: 1 of 4 missions did not complete (1 time "
+                     "limit); the mission shown is one that completed"),
+            std::string::npos)
+      << out;
+}
+
 TEST(Svg, TimelineDrawsReadyToCoveredBars) {
   std::vector<TimelineRow> rows(3);
   rows[0] = {.label = "block-1",
