@@ -226,8 +226,9 @@ ClaimResult AdShortest(const StudyData& data, const ReportOptions& o) {
 ClaimResult AdDelta(const StudyData& data) {
   ClaimResult r =
       MakeClaim("3b", "AD reaches a higher δ than OB, SB and FP.",
-                "Mean δ over the completed missions of each variant "
-                "(Fig. 6c): AD's must exceed each other variant's.");
+                "Mean δ achieved on the true surfaces over the completed "
+                "missions of each variant (Fig. 6c): AD's must exceed each "
+                "other variant's.");
   std::optional<Stat> ad;
   std::vector<std::pair<Variant, Stat>> others;
   std::vector<std::string> parts;

@@ -79,6 +79,66 @@ std::string Rfc3339(storage::Timestamp t) {
                           absl::UTCTimeZone());
 }
 
+// How a set of missions ended and their safety: the counts of StudyCell
+// summed over the study's cells that `keep` accepts (the means are left
+// empty).
+template <class Keep>
+StudyCell SumCells(const StudyData& d, Keep&& keep) {
+  StudyCell sum;
+  for (const StudyCell& c : d.summary.cells) {
+    if (!keep(c)) continue;
+    sum.runs += c.runs;
+    sum.completed += c.completed;
+    sum.time_limit += c.time_limit;
+    sum.incomplete_coverage += c.incomplete_coverage;
+    sum.failed += c.failed;
+    sum.interrupted += c.interrupted;
+    sum.with_collision += c.with_collision;
+    sum.collisions += c.collisions;
+    sum.collision_s += c.collision_s;
+    sum.separation_violations += c.separation_violations;
+    sum.object_distance_violations += c.object_distance_violations;
+  }
+  return sum;
+}
+
+// "2 of 10 missions did not complete (1 time limit, 1 incomplete
+// coverage)"; empty when all completed.
+std::string NotCompletedText(const StudyCell& c) {
+  if (c.completed == c.runs) return "";
+  std::vector<std::string> ends;
+  for (const auto& [n, name] :
+       {std::pair{c.time_limit, "time limit"},
+        std::pair{c.incomplete_coverage, "incomplete coverage"},
+        std::pair{c.failed, "failed"},
+        std::pair{c.interrupted, "interrupted"}}) {
+    if (n > 0) ends.push_back(absl::StrCat(n, " ", name));
+  }
+  return absl::StrCat(c.runs - c.completed, " of ", c.runs, " mission",
+                      c.runs == 1 ? "" : "s", " did not complete (",
+                      absl::StrJoin(ends, ", "), ")");
+}
+
+// "3 collisions in 2 of 10 missions, 4.2 s in contact"; empty without any.
+std::string CollidedText(const StudyCell& c) {
+  if (c.with_collision == 0) return "";
+  return absl::StrFormat(
+      "%d collision%s in %d of %d mission%s, %.1f s in contact", c.collisions,
+      c.collisions == 1 ? "" : "s", c.with_collision, c.runs,
+      c.runs == 1 ? "" : "s", c.collision_s);
+}
+
+// The cell of `d` with these coordinates; null when the study has none.
+const StudyCell* FindCell(const StudyData& d, const std::string& scenario,
+                          Variant v, int k, int m) {
+  for (const StudyCell& c : d.summary.cells) {
+    if (c.scenario == scenario && c.variant == v && c.k == k && c.drones == m) {
+      return &c;
+    }
+  }
+  return nullptr;
+}
+
 class Writer {
  public:
   explicit Writer(std::string dir) : dir_(std::move(dir)) {}
@@ -103,16 +163,21 @@ class Writer {
 std::string MissionsCsv(const StudyData& d) {
   std::string out =
       "id,uid,scenario,variant,k,m,run_index,seed,status,completed,"
-      "mission_time_s,coverage_fraction,mean_delta_px_per_m,wall_time_s\n";
+      "mission_time_s,coverage_fraction,mean_delta_px_per_m,wall_time_s,"
+      "planned_delta_px_per_m,agents_done_at_s,collisions,collision_s,"
+      "separation_violations,object_distance_violations\n";
   for (const storage::MissionSummary& m : d.missions) {
-    absl::StrAppend(&out, m.id, ",", m.uid, ",", CsvField(m.scenario), ",",
-                    Name(m.variant), ",", m.k, ",", m.drones, ",",
-                    m.run_index ? absl::StrCat(*m.run_index) : "", ",", m.seed,
-                    ",", storage::MissionStatusName(m.status), ",",
-                    m.completed ? 1 : 0, ",", CsvNumber(m.mission_time_s), ",",
-                    CsvNumber(m.coverage_fraction), ",",
-                    CsvOptional(m.mean_delta_px_per_m), ",",
-                    CsvNumber(m.wall_time_s), "\n");
+    absl::StrAppend(
+        &out, m.id, ",", m.uid, ",", CsvField(m.scenario), ",", Name(m.variant),
+        ",", m.k, ",", m.drones, ",",
+        m.run_index ? absl::StrCat(*m.run_index) : "", ",", m.seed, ",",
+        storage::MissionStatusName(m.status), ",", m.completed ? 1 : 0, ",",
+        CsvNumber(m.mission_time_s), ",", CsvNumber(m.coverage_fraction), ",",
+        CsvOptional(m.mean_delta_px_per_m), ",", CsvNumber(m.wall_time_s), ",");
+    absl::StrAppend(&out, CsvOptional(m.planned_delta_px_per_m), ",",
+                    CsvOptional(m.agents_done_at_s), ",", m.collisions, ",",
+                    CsvNumber(m.collision_s), ",", m.separation_violations, ",",
+                    m.object_distance_violations, "\n");
   }
   return out;
 }
@@ -120,7 +185,10 @@ std::string MissionsCsv(const StudyData& d) {
 std::string CellsCsv(const StudyData& d) {
   std::string out =
       "scenario,variant,k,m,runs,completed,mission_time_n,mission_time_mean_s,"
-      "mission_time_std_s,delta_n,delta_mean_px_per_m,delta_std_px_per_m\n";
+      "mission_time_std_s,delta_n,delta_mean_px_per_m,delta_std_px_per_m,"
+      "time_limit,incomplete_coverage,failed,interrupted,"
+      "missions_with_collision,collisions,collision_s,separation_violations,"
+      "object_distance_violations\n";
   for (const StudyCell& c : d.summary.cells) {
     absl::StrAppend(&out, CsvField(c.scenario), ",", Name(c.variant), ",", c.k,
                     ",", c.drones, ",", c.runs, ",", c.completed, ",",
@@ -128,7 +196,12 @@ std::string CellsCsv(const StudyData& d) {
                     ",", CsvNumber(c.mission_time_s.stddev), ",",
                     c.mean_delta_px_per_m.n, ",",
                     CsvNumber(c.mean_delta_px_per_m.mean), ",",
-                    CsvNumber(c.mean_delta_px_per_m.stddev), "\n");
+                    CsvNumber(c.mean_delta_px_per_m.stddev), ",");
+    absl::StrAppend(&out, c.time_limit, ",", c.incomplete_coverage, ",",
+                    c.failed, ",", c.interrupted, ",", c.with_collision, ",",
+                    c.collisions, ",", CsvNumber(c.collision_s), ",",
+                    c.separation_violations, ",", c.object_distance_violations,
+                    "\n");
   }
   return out;
 }
@@ -206,12 +279,29 @@ std::vector<LegendEntry> VariantLegend() {
   return legend;
 }
 
-// Fig. 6a/6b: one panel per m, groups by k, one bar per variant.
+// A bar of the mean of `stat` (over completed missions) for missions whose
+// ends and safety `counts` sums up: marked when not every one completed or
+// one had a collision; `missing` (markers only) when none completed.
+Bar StatBar(Variant v, const storage::Stat& stat, const StudyCell& counts,
+            std::string cell) {
+  return {.label = Name(v),
+          .value = stat.mean,
+          .error = stat.stddev,
+          .color = VariantColor(v),
+          .cell = std::move(cell),
+          .note = absl::StrCat("n = ", stat.n),
+          .missing = stat.n == 0,
+          .not_completed = NotCompletedText(counts),
+          .collided = CollidedText(counts)};
+}
+
+// Fig. 6a/6b: one panel per m, groups by k, one bar per variant; a cell
+// without a completed mission keeps its place, with its markers only.
 std::string MissionTimeFigure(const StudyData& d, const std::string& scenario,
                               const std::string& title) {
   std::set<int> ms, ks;
   for (const StudyCell& c : d.summary.cells) {
-    if (c.scenario == scenario && c.mission_time_s.n > 0) {
+    if (c.scenario == scenario) {
       ms.insert(c.drones);
       ks.insert(c.k);
     }
@@ -224,49 +314,43 @@ std::string MissionTimeFigure(const StudyData& d, const std::string& scenario,
       BarGroup group;
       group.label = absl::StrCat("k=", k);
       for (Variant v : kVariants) {
-        for (const StudyCell& c : d.summary.cells) {
-          if (c.scenario != scenario || c.variant != v || c.k != k ||
-              c.drones != m || c.mission_time_s.n == 0) {
-            continue;
-          }
-          group.bars.push_back(
-              {.label = Name(v),
-               .value = c.mission_time_s.mean,
-               .error = c.mission_time_s.stddev,
-               .color = VariantColor(v),
-               .cell = absl::StrCat(scenario, " ", Name(v), " k=", k, " m=", m),
-               .note = absl::StrCat("n = ", c.mission_time_s.n)});
+        if (const StudyCell* c = FindCell(d, scenario, v, k, m)) {
+          group.bars.push_back(StatBar(
+              v, c->mission_time_s, *c,
+              absl::StrCat(scenario, " ", Name(v), " k=", k, " m=", m)));
         }
       }
       if (!group.bars.empty()) panel.groups.push_back(std::move(group));
     }
     panels.push_back(std::move(panel));
   }
-  return GroupedBarChart(title, "mean mission time ± std (s)", panels,
-                         VariantLegend());
+  return GroupedBarChart(title,
+                         "mean mission time ± std, completed missions (s)",
+                         panels, VariantLegend());
 }
 
 std::string DeltaFigure(const StudyData& d) {
   BarPanel panel;
-  for (const storage::VariantDelta& v : d.summary.delta_by_variant) {
-    if (v.mean_delta_px_per_m.n == 0) continue;
+  for (Variant v : kVariants) {
+    const StudyCell counts =
+        SumCells(d, [v](const StudyCell& c) { return c.variant == v; });
+    if (counts.runs == 0) continue;
+    storage::Stat stat;
+    for (const storage::VariantDelta& vd : d.summary.delta_by_variant) {
+      if (vd.variant == v) stat = vd.mean_delta_px_per_m;
+    }
     panel.groups.push_back(
-        {.label = Name(v.variant),
-         .bars = {{.label = Name(v.variant),
-                   .value = v.mean_delta_px_per_m.mean,
-                   .error = v.mean_delta_px_per_m.stddev,
-                   .color = VariantColor(v.variant),
-                   .cell = Name(v.variant),
-                   .note = absl::StrCat("n = ", v.mean_delta_px_per_m.n)}}});
+        {.label = Name(v), .bars = {StatBar(v, stat, counts, Name(v))}});
   }
   return GroupedBarChart(
-      "Fig. 6c: achieved pixel resolution δ by variant", "mean δ ± std (px/m)",
-      {panel}, VariantLegend(),
+      "Fig. 6c: pixel resolution δ achieved on the true surfaces, by variant",
+      "mean δ ± std, completed missions (px/m)", {panel}, VariantLegend(),
       ReferenceLine{DeltaMaxPxPerM(),
                     absl::StrFormat("δ_max %.1f px/m", DeltaMaxPxPerM())});
 }
 
-std::string TimelineFigure(const MissionRecord& r, const std::string& title) {
+std::string TimelineFigure(const MissionRecord& r, const std::string& title,
+                           const CellMarks& marks) {
   const double tick_s = TickSeconds(r);
   std::vector<TimelineRow> rows;
   double x_min = r.mission_time_s;
@@ -290,25 +374,38 @@ std::string TimelineFigure(const MissionRecord& r, const std::string& title) {
       absl::StrFormat("mission %d, run %d, seed %d: %.1f s; %s", r.id,
                       r.run_index.value_or(-1), r.seed, r.mission_time_s,
                       "x from the first detection to the mission end"),
-      rows, x_min, r.mission_time_s);
+      rows, x_min, r.mission_time_s, marks);
 }
 
-std::string ExplorationFigure(const std::map<int, storage::Stat>& stats,
+// The markers of the Fig. 7 cell of m (scenario A, AD, k = fig7_k).
+CellMarks Fig7Marks(const StudyData& d, const ReportOptions& o, int m) {
+  CellMarks marks;
+  marks.cell = absl::StrCat(o.scenario_a, " AD k=", o.fig7_k, " m=", m);
+  if (const StudyCell* c =
+          FindCell(d, o.scenario_a, Variant::kAD, o.fig7_k, m)) {
+    marks.not_completed = NotCompletedText(*c);
+    marks.collided = CollidedText(*c);
+  }
+  return marks;
+}
+
+// Fig. 7e: one bar per m of the Fig. 7 cells that hold missions.
+std::string ExplorationFigure(const StudyData& d,
+                              const std::map<int, storage::Stat>& stats,
                               const ReportOptions& o) {
   BarPanel panel;
-  for (const auto& [m, s] : stats) {
-    panel.groups.push_back({.label = absl::StrCat("m=", m),
-                            .bars = {{.label = "AD",
-                                      .value = s.mean,
-                                      .error = s.stddev,
-                                      .color = VariantColor(Variant::kAD),
-                                      .cell = absl::StrCat("m=", m),
-                                      .note = absl::StrCat("n = ", s.n)}}});
+  for (const auto& [m, records] : d.fig7) {
+    auto it = stats.find(m);
+    const storage::Stat s = it == stats.end() ? storage::Stat{} : it->second;
+    const StudyCell* c = FindCell(d, o.scenario_a, Variant::kAD, o.fig7_k, m);
+    Bar bar =
+        StatBar(Variant::kAD, s, c ? *c : StudyCell{}, absl::StrCat("m=", m));
+    panel.groups.push_back({.label = absl::StrCat("m=", m), .bars = {bar}});
   }
   return GroupedBarChart(
       absl::StrCat("Fig. 7e: exploration time per drone (scenario A, AD, k = ",
                    o.fig7_k, ")"),
-      "mean exploration per drone ± std (s)", {panel}, {});
+      "mean exploration per drone ± std, completed missions (s)", {panel}, {});
 }
 
 std::string ReportMarkdown(const StudyData& d, const ReportOptions& o,
@@ -341,13 +438,20 @@ std::string ReportMarkdown(const StudyData& d, const ReportOptions& o,
         &md, " Mission wall time summed: ", FormatDuration(wall_sum),
         "; first start ", Rfc3339(*first), ", last end ", Rfc3339(*last), ".");
   }
+  if (by_status.count(storage::MissionStatus::kIncompleteCoverage)) {
+    absl::StrAppend(&md,
+                    " `incomplete_coverage`: the agents ended the mission "
+                    "believing every object covered, the world's truth says "
+                    "otherwise.");
+  }
   absl::StrAppend(
       &md,
       "\n\nMeans and standard deviations are over the completed missions "
       "of a cell; a cell enters a comparison with at least two completed "
       "missions. Scenario A is `",
       o.scenario_a, "`, scenario B `", o.scenario_b,
-      "`. Differences \"by more than two standard errors\" use Welch's t.\n\n");
+      "`. Differences \"by more than two standard errors\" use Welch's t. "
+      "δ is the resolution achieved on the true surfaces.\n\n");
 
   absl::StrAppend(&md, "## Claims of Sec. 5.2\n\n",
                   "| # | claim | test | our numbers | verdict |\n",
@@ -363,21 +467,69 @@ std::string ReportMarkdown(const StudyData& d, const ReportOptions& o,
   for (const auto& [v, n] : tally)
     t.push_back(absl::StrCat(n, " ", VerdictName(v)));
   absl::StrAppend(&md, "\n", absl::StrJoin(t, ", "), ".\n\n## Figures\n\n");
+  absl::StrAppend(
+      &md,
+      "Bars are means over completed missions. A triangle marks a cell "
+      "(Fig. 7a–d: the cell of the mission shown) holding missions that did "
+      "not complete, alone at the axis when none did; a diamond a cell whose "
+      "missions had a collision. Counts: the tables below.\n\n");
   for (const std::string& f : figures) {
     absl::StrAppend(&md, "![", f, "](", f, ")\n\n");
   }
   for (const std::string& m : missing) absl::StrAppend(&md, "- ", m, "\n");
   if (!missing.empty()) md += "\n";
 
-  absl::StrAppend(&md, "## Mission time and δ by cell (Fig. 6a/6b)\n\n",
-                  "| scenario | variant | k | m | runs | completed | mission "
-                  "time | δ |\n|---|---|---|---|---|---|---|---|\n");
+  // How the missions of each cell ended; failed and interrupted columns
+  // only when the study has such missions.
+  const StudyCell all = SumCells(d, [](const StudyCell&) { return true; });
+  const bool failed = all.failed > 0, interrupted = all.interrupted > 0;
+  absl::StrAppend(
+      &md,
+      "## Mission time and δ by cell (Fig. 6a/6b)\n\n"
+      "How each cell's missions ended, and the mean ± std of mission time "
+      "and δ over its **completed** missions.\n\n"
+      "| scenario | variant | k | m | runs | completed | time limit | "
+      "incomplete coverage | ",
+      failed ? "failed | " : "", interrupted ? "interrupted | " : "",
+      "mission time (completed) | δ (completed) |\n|---|---|---|---|---|---|"
+      "---|---|",
+      failed ? "---|" : "", interrupted ? "---|" : "", "---|---|\n");
   for (const StudyCell& c : d.summary.cells) {
     absl::StrAppend(&md, "| ", MdCell(c.scenario), " | ", Name(c.variant),
                     " | ", c.k, " | ", c.drones, " | ", c.runs, " | ",
-                    c.completed, " | ", MeanStd(c.mission_time_s, " s"), " | ",
+                    c.completed, " | ", c.time_limit, " | ",
+                    c.incomplete_coverage, " | ");
+    if (failed) absl::StrAppend(&md, c.failed, " | ");
+    if (interrupted) absl::StrAppend(&md, c.interrupted, " | ");
+    absl::StrAppend(&md, MeanStd(c.mission_time_s, " s"), " | ",
                     MeanStd(c.mean_delta_px_per_m, " px/m"), " |\n");
   }
+
+  absl::StrAppend(
+      &md,
+      "\n## Safety by cell\n\n"
+      "Over every mission of the cell, whatever its end. A collision is a "
+      "contact of a drone with a building, an obstacle or another drone; a "
+      "separation violation two drones closer than 3 m; an object-distance "
+      "violation a drone closer than 3 m to a building or obstacle. Each "
+      "counts once per episode, however long it lasts; contact time sums "
+      "the time drones spent in contact.\n\n"
+      "| scenario | variant | k | m | runs | missions with a collision | "
+      "collisions | contact time (s) | separation violations | "
+      "object-distance violations |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n");
+  auto safety_row = [&md](const std::string& cell, const StudyCell& c) {
+    absl::StrAppend(&md, cell, " | ", c.runs, " | ", c.with_collision, " | ",
+                    c.collisions, " | ", absl::StrFormat("%.1f", c.collision_s),
+                    " | ", c.separation_violations, " | ",
+                    c.object_distance_violations, " |\n");
+  };
+  for (const StudyCell& c : d.summary.cells) {
+    safety_row(absl::StrCat("| ", MdCell(c.scenario), " | ", Name(c.variant),
+                            " | ", c.k, " | ", c.drones),
+               c);
+  }
+  safety_row("| **all** | | |", all);
   absl::StrAppend(&md,
                   "\nTables: `missions.csv`, `fig6_cells.csv`, "
                   "`fig6c_delta.csv`, `fig7_object_times.csv`, "
@@ -500,24 +652,34 @@ absl::StatusOr<std::vector<std::string>> WriteReport(const StudyData& d,
     auto it = d.fig7.find(m);
     const MissionRecord* shown =
         it == d.fig7.end() ? nullptr : RepresentativeMission(it->second);
+    const CellMarks marks = Fig7Marks(d, o, m);
     if (shown == nullptr) {
-      missing.push_back(absl::StrCat("Fig. 7", letter,
-                                     ": no completed mission of scenario A, "
-                                     "AD, k = ",
-                                     o.fig7_k, ", m = ", m));
+      missing.push_back(
+          absl::StrCat("Fig. 7", letter,
+                       ": no completed mission of scenario A, "
+                       "AD, k = ",
+                       o.fig7_k, ", m = ", m,
+                       marks.not_completed.empty()
+                           ? ""
+                           : absl::StrCat(" (", marks.not_completed, ")")));
       continue;
     }
     const std::string title = absl::StrCat(
         "Fig. 7", letter, ": object coverage, scenario A, AD, k = ", o.fig7_k,
         ", m = ", m);
-    if (auto s = write(file, TimelineFigure(*shown, title)); !s.ok()) return s;
+    if (auto s = write(file, TimelineFigure(*shown, title, marks)); !s.ok()) {
+      return s;
+    }
     figures.push_back(file);
   }
-  if (!exploration.empty()) {
-    if (auto s = write("fig7e.svg", ExplorationFigure(exploration, o)); !s.ok())
+  if (!d.fig7.empty()) {
+    if (auto s = write("fig7e.svg", ExplorationFigure(d, exploration, o));
+        !s.ok()) {
       return s;
+    }
     figures.push_back("fig7e.svg");
-  } else {
+  }
+  if (exploration.empty()) {
     missing.push_back("Fig. 7e: no completed mission of the Fig. 7 cells");
   }
 

@@ -37,8 +37,12 @@ struct Spec {
   int run = 0;
   double time_s = 100;
   double delta = 300;
-  bool completed = true;
+  MissionStatus status = MissionStatus::kCompleted;
   double explore_base_s = 50;  // drone d explores base + 20 (d - 1) s
+  int64_t collisions = 0;
+  double collision_s = 0;
+  int64_t separation_violations = 0;
+  int64_t object_distance_violations = 0;
 };
 
 MissionRecord Make(const Spec& s) {
@@ -53,16 +57,24 @@ MissionRecord Make(const Spec& s) {
   r.started_at = storage::Timestamp(
       std::chrono::microseconds(1765670400000000LL + s.run * 60000000LL));
   r.ended_at = r.started_at + std::chrono::seconds(5);
-  r.status =
-      s.completed ? MissionStatus::kCompleted : MissionStatus::kTimeLimit;
-  r.completed = s.completed;
+  r.status = s.status;
+  r.completed = s.status == MissionStatus::kCompleted;
+  if (s.status == MissionStatus::kCompleted ||
+      s.status == MissionStatus::kIncompleteCoverage) {
+    r.agents_done_at_s = s.time_s;
+  }
+  r.collisions = s.collisions;
+  r.collision_s = s.collision_s;
+  r.separation_violations = s.separation_violations;
+  r.object_distance_violations = s.object_distance_violations;
   r.variant = s.variant;
   r.k = s.k;
   r.drones = s.m;
   r.seed = 1000 + s.run;
   r.mission_time_s = s.time_s;
-  r.coverage_fraction = s.completed ? 1.0 : 0.5;
+  r.coverage_fraction = r.completed ? 1.0 : 0.5;
   r.mean_delta_px_per_m = s.delta;
+  r.planned_delta_px_per_m = s.delta + 25;
   r.wall_time_s = 5;
   r.sim_speed_factor = s.time_s / 5;
   for (int o = 1; o <= 3; ++o) {
@@ -160,7 +172,10 @@ TEST_F(ReportTest, TablesFiguresAndClaimsFromStoredMissions) {
   for (int i = 0; i < 3; ++i) {
     Save({.run = i, .time_s = ad_k1[i], .delta = ad_k1_delta[i]});
   }
-  Save({.run = 3, .time_s = 3600, .delta = 999, .completed = false});
+  Save({.run = 3,
+        .time_s = 3600,
+        .delta = 999,
+        .status = MissionStatus::kTimeLimit});
   Save({.variant = Variant::kOB, .run = 0, .time_s = 120, .delta = 250});
   Save({.variant = Variant::kOB, .run = 1, .time_s = 140, .delta = 270});
   Save({.scenario = "scenario-b",
@@ -248,7 +263,8 @@ TEST_F(ReportTest, TablesFiguresAndClaimsFromStoredMissions) {
   }
   const std::string fig6a = Read(out_ + "/fig6a.svg");
   EXPECT_EQ(CountOf(fig6a, "class=\"bar\""), 4);
-  EXPECT_EQ(CountOf(fig6a, "data-cell=\"scenario-a AD k=1 m=2\""), 1);
+  EXPECT_EQ(CountOf(fig6a, "class=\"bar\" data-cell=\"scenario-a AD k=1 m=2\""),
+            1);
   EXPECT_EQ(CountOf(Read(out_ + "/fig6b.svg"), "class=\"bar\""), 1);
   EXPECT_EQ(CountOf(Read(out_ + "/fig6c.svg"), "class=\"bar\""), 3);
   const std::string fig7a = Read(out_ + "/fig7a.svg");
@@ -281,6 +297,192 @@ TEST_F(ReportTest, TablesFiguresAndClaimsFromStoredMissions) {
   EXPECT_TRUE(absl::EndsWith(row("5a"), "**not matched** |")) << row("5a");
   EXPECT_TRUE(absl::StrContains(md, "11 missions in 5 cells")) << md;
   EXPECT_TRUE(absl::StrContains(md, "Fig. 7c: no completed mission")) << md;
+}
+
+// Line of `text` that starts with `prefix`; empty when none does.
+std::string LineStarting(const std::string& text, const std::string& prefix) {
+  for (absl::string_view line : absl::StrSplit(text, '\n')) {
+    if (absl::StartsWith(line, prefix)) return std::string(line);
+  }
+  return "";
+}
+
+// How missions ended and their safety, per cell, in report.md, the CSV
+// tables and the figures' markers, for a small study with known numbers.
+TEST_F(ReportTest, SafetyAndEndsByCell) {
+  // A, AD, k = 1, m = 2: two completed (one with two collisions), one at the
+  // time limit with a collision, one ended by the agents with coverage
+  // incomplete.
+  Save({.run = 0, .time_s = 100, .delta = 300});
+  Save({.run = 1,
+        .time_s = 130,
+        .delta = 340,
+        .collisions = 2,
+        .collision_s = 1.5,
+        .separation_violations = 1,
+        .object_distance_violations = 3});
+  Save({.run = 2,
+        .time_s = 3600,
+        .status = MissionStatus::kTimeLimit,
+        .collisions = 1,
+        .collision_s = 0.25,
+        .object_distance_violations = 1});
+  Save({.run = 3,
+        .time_s = 700,
+        .status = MissionStatus::kIncompleteCoverage,
+        .separation_violations = 2});
+  // A, OB, k = 1, m = 2: both completed, safe but for one close pass.
+  Save({.variant = Variant::kOB, .run = 0, .time_s = 120});
+  Save({.variant = Variant::kOB,
+        .run = 1,
+        .time_s = 140,
+        .object_distance_violations = 2});
+  // B, SB, k = 2, m = 4: its only mission ended with incomplete coverage.
+  Save({.scenario = "scenario-b",
+        .variant = Variant::kSB,
+        .k = 2,
+        .m = 4,
+        .time_s = 400,
+        .status = MissionStatus::kIncompleteCoverage});
+  // Fig. 7 cell (A, AD, k = 2, m = 2): two completed, one at the time limit.
+  Save({.k = 2, .run = 0, .time_s = 200, .delta = 330});
+  Save({.k = 2, .run = 1, .time_s = 260, .delta = 330});
+  Save({.k = 2,
+        .run = 2,
+        .time_s = 3600,
+        .status = MissionStatus::kTimeLimit,
+        .collisions = 1,
+        .collision_s = 0.5});
+
+  ReportOptions options;
+  options.study = "paper-test";
+  options.out_dir = out_;
+  absl::StatusOr<StudyData> data = LoadStudyData(*store_, options);
+  ASSERT_TRUE(data.ok()) << data.status();
+  ASSERT_TRUE(WriteReport(*data, options).ok());
+  const std::string md = Read(out_ + "/report.md");
+
+  // The cell table: how missions ended beside the means over the completed
+  // ones; no failed or interrupted columns, as there are none.
+  EXPECT_NE(md.find("| scenario | variant | k | m | runs | completed | time "
+                    "limit | incomplete coverage | mission time (completed) | "
+                    "δ (completed) |"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(LineStarting(md, "| scenario-a | AD | 1 | 2 |"),
+            "| scenario-a | AD | 1 | 2 | 4 | 2 | 1 | 1 | 115.0 ± 21.2 s (n=2) "
+            "| 320.0 ± 28.3 px/m (n=2) |");
+  EXPECT_EQ(LineStarting(md, "| scenario-b | SB | 2 | 4 |"),
+            "| scenario-b | SB | 2 | 4 | 1 | 0 | 0 | 1 | – | – |");
+  EXPECT_FALSE(absl::StrContains(md, "| failed |")) << md;
+  EXPECT_TRUE(absl::StrContains(md, "2 incomplete_coverage")) << md;
+  EXPECT_TRUE(absl::StrContains(md, "`incomplete_coverage`: the agents ended"))
+      << md;
+
+  // The safety table, over every mission whatever its end.
+  EXPECT_TRUE(absl::StrContains(
+      md,
+      "| scenario | variant | k | m | runs | missions with a collision | "
+      "collisions | contact time (s) | separation violations | "
+      "object-distance violations |"))
+      << md;
+  const size_t safety = md.find("## Safety by cell");
+  ASSERT_NE(safety, std::string::npos) << md;
+  const std::string safety_md = md.substr(safety);
+  EXPECT_EQ(LineStarting(safety_md, "| scenario-a | AD | 1 | 2 |"),
+            "| scenario-a | AD | 1 | 2 | 4 | 2 | 3 | 1.8 | 3 | 4 |");
+  EXPECT_EQ(LineStarting(safety_md, "| scenario-a | OB | 1 | 2 |"),
+            "| scenario-a | OB | 1 | 2 | 2 | 0 | 0 | 0.0 | 0 | 2 |");
+  EXPECT_EQ(LineStarting(safety_md, "| scenario-a | AD | 2 | 2 |"),
+            "| scenario-a | AD | 2 | 2 | 3 | 1 | 1 | 0.5 | 0 | 0 |");
+  EXPECT_EQ(LineStarting(safety_md, "| **all** |"),
+            "| **all** | | | | 10 | 3 | 4 | 2.2 | 3 | 6 |");
+
+  // fig6_cells.csv carries the same counts after its means.
+  auto cells = Rows(Read(out_ + "/fig6_cells.csv"), 4);
+  const std::vector<std::string>& ad = cells.at("scenario-a/AD/1/2");
+  ASSERT_EQ(ad.size(), 21u);
+  EXPECT_EQ(std::vector<std::string>(ad.begin() + 12, ad.end()),
+            (std::vector<std::string>{"1", "1", "0", "0", "2", "3", "1.75", "3",
+                                      "4"}));
+
+  // missions.csv: status, both resolutions, the done time and safety of
+  // every mission.
+  const std::string csv = Read(out_ + "/missions.csv");
+  EXPECT_TRUE(absl::StartsWith(
+      csv,
+      "id,uid,scenario,variant,k,m,run_index,seed,status,completed,"
+      "mission_time_s,coverage_fraction,mean_delta_px_per_m,wall_time_s,"
+      "planned_delta_px_per_m,agents_done_at_s,collisions,collision_s,"
+      "separation_violations,object_distance_violations\n"))
+      << csv;
+  auto missions = Rows(csv, 1);
+  const auto id = [&](Variant v, int k, int m, int run) {
+    return absl::StrCat(ids_.at({"paper-test", v, k, m, run, "scenario-a"}));
+  };
+  const std::vector<std::string>& limit =
+      missions.at(id(Variant::kAD, 1, 2, 2));
+  EXPECT_EQ(limit[8], "time_limit");
+  EXPECT_EQ(limit[14], "325");  // planned δ: δ + 25
+  EXPECT_EQ(limit[15], "");     // not ended by the agents
+  EXPECT_EQ(limit[16], "1");
+  EXPECT_EQ(limit[17], "0.25");
+  EXPECT_EQ(limit[19], "1");
+  const std::vector<std::string>& incomplete =
+      missions.at(id(Variant::kAD, 1, 2, 3));
+  EXPECT_EQ(incomplete[8], "incomplete_coverage");
+  EXPECT_EQ(incomplete[9], "0");
+  EXPECT_EQ(incomplete[15], "700");
+  EXPECT_EQ(incomplete[18], "2");
+
+  // Figures: the cells that did not all complete or had a collision are
+  // marked, with a legend line each.
+  const std::string fig6a = Read(out_ + "/fig6a.svg");
+  EXPECT_EQ(XmlProblem(fig6a), "");
+  EXPECT_EQ(CountOf(fig6a, "class=\"incomplete\""), 2);  // AD k=1, AD k=2
+  EXPECT_EQ(CountOf(fig6a,
+                    "class=\"incomplete\" data-cell=\"scenario-a AD "
+                    "k=1 m=2\""),
+            1);
+  EXPECT_EQ(CountOf(fig6a, "class=\"collision\""), 2);
+  EXPECT_EQ(CountOf(fig6a, "data-cell=\"scenario-a OB k=1 m=2\""), 1);  // bar
+  EXPECT_EQ(CountOf(fig6a, "class=\"mark-legend\""), 2);
+  EXPECT_TRUE(absl::StrContains(
+      fig6a,
+      "<title>2 of 4 missions did not complete (1 time limit, 1 "
+      "incomplete coverage)</title>"))
+      << fig6a;
+  EXPECT_TRUE(absl::StrContains(
+      fig6a,
+      "<title>3 collisions in 2 of 4 missions, 1.8 s in contact</title>"))
+      << fig6a;
+  EXPECT_TRUE(absl::StrContains(fig6a, "completed missions (s)"));
+  // Scenario B's only cell never completed: its place holds the marker.
+  const std::string fig6b = Read(out_ + "/fig6b.svg");
+  EXPECT_EQ(XmlProblem(fig6b), "");
+  EXPECT_EQ(CountOf(fig6b, "class=\"bar\""), 0);
+  EXPECT_EQ(CountOf(fig6b, "class=\"missing\""), 1);
+  EXPECT_EQ(CountOf(fig6b, "class=\"incomplete\""), 1);
+  // δ by variant: AD (not all completed, collisions) and SB (none completed).
+  const std::string fig6c = Read(out_ + "/fig6c.svg");
+  EXPECT_EQ(CountOf(fig6c, "class=\"bar\""), 2);  // AD, OB
+  EXPECT_EQ(CountOf(fig6c, "class=\"incomplete\" data-cell=\"AD\""), 1);
+  EXPECT_EQ(CountOf(fig6c, "class=\"collision\" data-cell=\"AD\""), 1);
+  EXPECT_EQ(CountOf(fig6c, "class=\"missing\" data-cell=\"SB\""), 1);
+  EXPECT_EQ(CountOf(fig6c, "class=\"incomplete\" data-cell=\"OB\""), 0);
+  // Fig. 7a shows a completed run of a cell that had a time limit.
+  const std::string fig7a = Read(out_ + "/fig7a.svg");
+  EXPECT_EQ(XmlProblem(fig7a), "");
+  EXPECT_EQ(CountOf(fig7a,
+                    "class=\"incomplete\" data-cell=\"scenario-a AD "
+                    "k=2 m=2\""),
+            1);
+  EXPECT_TRUE(absl::StrContains(
+      fig7a, "its cell: 1 of 3 missions did not complete (1 time limit)"))
+      << fig7a;
+  EXPECT_EQ(CountOf(fig7a, "class=\"collision\""), 1);
+  const std::string fig7e = Read(out_ + "/fig7e.svg");
+  EXPECT_EQ(CountOf(fig7e, "class=\"incomplete\" data-cell=\"m=2\""), 1);
 }
 
 TEST_F(ReportTest, UnknownStudyIsNotFound) {
