@@ -23,3 +23,10 @@ target_compile_definitions(simcov_cli PRIVATE SIMCOV_VERSION="${PROJECT_VERSION}
 
 add_executable(simcov main.cc)
 target_link_libraries(simcov PRIVATE simcov::cli)
+
+# `missions list` / `missions show` output, without a database.
+simcov_add_test(
+  cli_missions_test
+  SOURCES missions_cmd_test.cc missions_cmd.cc
+  LIBS simcov::storage simcov::storage_testing CLI11::CLI11
+       nlohmann_json::nlohmann_json absl::str_format absl::time)

@@ -101,6 +101,11 @@ int Error(const char* command, const std::string& message, int code = 1) {
   return code;
 }
 
+// "1 collision", "3 collisions".
+std::string Count(int64_t n, const char* singular, const char* plural) {
+  return absl::StrCat(n, " ", n == 1 ? singular : plural);
+}
+
 int List(const ListFlags& f) {
   storage::MissionFilter filter;
   if (f.scenario_opt->count()) filter.scenario = f.scenario;
@@ -134,40 +139,10 @@ int List(const ListFlags& f) {
   if (!page.ok()) return Error("list", std::string(page.status().message()));
 
   if (f.json) {
-    nlohmann::json missions = nlohmann::json::array();
-    for (const MissionSummary& m : page->missions)
-      missions.push_back(storage::ToJson(m));
-    std::printf("%s\n", nlohmann::json{{"total", page->total},
-                                       {"offset", filter.offset},
-                                       {"missions", std::move(missions)}}
-                            .dump()
-                            .c_str());
-    return 0;
+    std::printf("%s\n", MissionListJson(*page, filter.offset).dump().c_str());
+  } else {
+    std::printf("%s", FormatMissionList(*page, filter.offset).c_str());
   }
-  if (page->missions.empty()) {
-    std::printf(page->total == 0 ? "no missions match\n"
-                                 : "no missions on this page (%lld match)\n",
-                static_cast<long long>(page->total));
-    return 0;
-  }
-  Table table(
-      {"ID", "STARTED (UTC)", "SCENARIO", "VAR", "K", "M", "SEED", "STATUS",
-       "TIME s", "COVERAGE", "δ px/m", "COLL", "WALL s", "STUDY"},
-      {true, false, false, false, true, true, true, false, true, true, true,
-       true, true, false});
-  for (const MissionSummary& m : page->missions) {
-    table.Add({absl::StrCat(m.id), ShortTime(m.started_at), m.scenario,
-               std::string(storage::VariantName(m.variant)), absl::StrCat(m.k),
-               absl::StrCat(m.drones), absl::StrCat(m.seed),
-               std::string(storage::MissionStatusName(m.status)),
-               Fixed(m.mission_time_s), Percent(m.coverage_fraction),
-               Fixed(m.mean_delta_px_per_m), absl::StrCat(m.collisions),
-               Fixed(m.wall_time_s), StudyCell(m.study, m.run_index)});
-  }
-  std::printf("%s", table.Render().c_str());
-  std::printf("%zu of %lld matching mission%s (from #%d, newest first)\n",
-              page->missions.size(), static_cast<long long>(page->total),
-              page->total == 1 ? "" : "s", filter.offset + 1);
   return 0;
 }
 
@@ -196,6 +171,51 @@ std::string Timeline(const MissionRecord& r, int drone) {
   return out;
 }
 
+}  // namespace
+
+nlohmann::json MissionListJson(const storage::MissionPage& page, int offset) {
+  nlohmann::json missions = nlohmann::json::array();
+  for (const MissionSummary& m : page.missions) {
+    missions.push_back(storage::ToJson(m));
+  }
+  return {{"total", page.total},
+          {"offset", offset},
+          {"missions", std::move(missions)}};
+}
+
+std::string FormatMissionList(const storage::MissionPage& page, int offset) {
+  if (page.missions.empty()) {
+    return page.total == 0
+               ? "no missions match\n"
+               : absl::StrFormat("no missions on this page (%d match)\n",
+                                 page.total);
+  }
+  Table table({"ID", "STARTED (UTC)", "SCENARIO", "VAR", "K", "M", "SEED",
+               "STATUS", "TIME s", "COVERAGE", "δ px/m", "COLL", "COLL s",
+               "SEP", "OBJ", "WALL s", "STUDY"},
+              {true, false, false, false, true, true, true, false, true, true,
+               true, true, true, true, true, true, false});
+  for (const MissionSummary& m : page.missions) {
+    table.Add({absl::StrCat(m.id), ShortTime(m.started_at), m.scenario,
+               std::string(storage::VariantName(m.variant)), absl::StrCat(m.k),
+               absl::StrCat(m.drones), absl::StrCat(m.seed),
+               std::string(storage::MissionStatusName(m.status)),
+               Fixed(m.mission_time_s), Percent(m.coverage_fraction),
+               Fixed(m.mean_delta_px_per_m), absl::StrCat(m.collisions),
+               Fixed(m.collision_s), absl::StrCat(m.separation_violations),
+               absl::StrCat(m.object_distance_violations), Fixed(m.wall_time_s),
+               StudyCell(m.study, m.run_index)});
+  }
+  return absl::StrCat(
+      table.Render(),
+      absl::StrFormat("%d of %d matching mission%s (from #%d, newest first)\n",
+                      page.missions.size(), page.total,
+                      page.total == 1 ? "" : "s", offset + 1),
+      "δ: achieved on the true surfaces; COLL: collisions (contacts), COLL s: "
+      "time in contact; SEP: drone pairs closer than 3 m; OBJ: drones closer "
+      "than 3 m to a building or obstacle (episodes)\n");
+}
+
 std::string FormatMission(const MissionRecord& r) {
   std::string out = absl::StrFormat("mission %d  (uid %s)\n", r.id, r.uid);
   auto field = [&out](const std::string& name, const std::string& value) {
@@ -208,18 +228,40 @@ std::string FormatMission(const MissionRecord& r) {
   field("parameters", absl::StrCat(storage::VariantName(r.variant), "  k = ",
                                    r.k, "  m = ", r.drones, "  seed ", r.seed));
   field("study", StudyCell(r.study, r.run_index));
-  field("status", std::string(storage::MissionStatusName(r.status)));
+  std::string status(storage::MissionStatusName(r.status));
+  if (r.status == storage::MissionStatus::kIncompleteCoverage) {
+    status +=
+        " (the agents reported done; the truth says not everything is "
+        "covered)";
+  }
+  field("status", status);
   field("mission time", Fixed(r.mission_time_s) + " s (simulated)");
+  field("agents done", r.agents_done_at_s
+                           ? Fixed(*r.agents_done_at_s) + " s (simulated)"
+                           : std::string("- (the mission ended otherwise)"));
   field("coverage", Percent(r.coverage_fraction));
   field("mean δ", r.mean_delta_px_per_m
-                      ? Fixed(*r.mean_delta_px_per_m) + " px/m"
-                      : std::string("- (nothing captured)"));
+                      ? Fixed(*r.mean_delta_px_per_m) +
+                            " px/m (achieved on the true surfaces)"
+                      : std::string("- (nothing covered)"));
+  field("planned δ",
+        r.planned_delta_px_per_m
+            ? Fixed(*r.planned_delta_px_per_m) +
+                  " px/m (mean over the captured groups)"
+            : std::string("- (nothing captured, or not recorded)"));
   field("messages",
         absl::StrCat("sent ", r.messages.sent, ", delivered ",
                      r.messages.delivered, ", dropped ", r.messages.dropped));
   field("safety",
-        absl::StrCat(r.collisions, " collisions, ", r.separation_violations,
-                     " separation violations"));
+        absl::StrCat(
+            Count(r.collisions, "collision", "collisions"), " (",
+            Fixed(r.collision_s), " s in contact), ",
+            Count(r.separation_violations, "separation violation",
+                  "separation violations"),
+            " (drones < 3 m apart), ",
+            Count(r.object_distance_violations, "object-distance violation",
+                  "object-distance violations"),
+            " (drone < 3 m from a building or obstacle)"));
   field("started", storage::FormatTimestamp(r.started_at));
   field("wall time", absl::StrCat(Fixed(r.wall_time_s, 2), " s, ",
                                   Fixed(r.sim_speed_factor), "x real time"));
@@ -297,6 +339,8 @@ std::string FormatMission(const MissionRecord& r) {
   }
   return out;
 }
+
+namespace {
 
 int Show(const std::string& db, int64_t id, bool json) {
   absl::StatusOr<std::unique_ptr<storage::Store>> store =
