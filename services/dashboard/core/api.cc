@@ -215,14 +215,24 @@ json StudyInfoJson(const storage::StudyInfo& s) {
 json StudySummaryJson(const storage::StudySummary& s) {
   json cells = json::array();
   for (const storage::StudyCell& c : s.cells) {
-    cells.push_back({{"scenario", c.scenario},
-                     {"variant", std::string(storage::VariantName(c.variant))},
-                     {"k", c.k},
-                     {"drones", c.drones},
-                     {"runs", c.runs},
-                     {"completed", c.completed},
-                     {"mission_time_s", StatJson(c.mission_time_s)},
-                     {"mean_delta_px_per_m", StatJson(c.mean_delta_px_per_m)}});
+    cells.push_back(
+        {{"scenario", c.scenario},
+         {"variant", std::string(storage::VariantName(c.variant))},
+         {"k", c.k},
+         {"drones", c.drones},
+         {"runs", c.runs},
+         {"completed", c.completed},
+         {"time_limit", c.time_limit},
+         {"incomplete_coverage", c.incomplete_coverage},
+         {"failed", c.failed},
+         {"interrupted", c.interrupted},
+         {"mission_time_s", StatJson(c.mission_time_s)},
+         {"mean_delta_px_per_m", StatJson(c.mean_delta_px_per_m)},
+         {"missions_with_collision", c.with_collision},
+         {"collisions", c.collisions},
+         {"collision_s", c.collision_s},
+         {"separation_violations", c.separation_violations},
+         {"object_distance_violations", c.object_distance_violations}});
   }
   json by_variant = json::array();
   for (const storage::VariantDelta& v : s.delta_by_variant) {

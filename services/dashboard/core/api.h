@@ -5,7 +5,9 @@
 //   GET /api/missions?scenario=&variant=&k=&drones=&study=&since=&limit=
 //                     &offset=&before=&after=
 //       {total, offset, limit, next_before, prev_after,
-//        missions: [summary, ...]}, newest first. Pages by keyset cursor:
+//        missions: [summary, ...]}, newest first; each summary as
+//        `simcov missions list --json` prints it (status, both δ, the done
+//        time and the safety figures among its keys). Pages by keyset cursor:
 //       before=ID is the page just older than mission ID, after=ID the one
 //       just newer; next_before / prev_after are the neighbours' cursors
 //       (null at either end) and offset the page's position. offset=N
@@ -19,7 +21,8 @@
 //   GET /api/studies                  {studies: [{name, created_at,
 //                                       missions, completed}, ...]}
 //   GET /api/studies/{name}/summary   {name, cells: [...],
-//                                      delta_by_variant: [...]} (Fig. 6)
+//                                      delta_by_variant: [...]} (Fig. 6);
+//       each cell with how its missions ended and its safety totals
 //   GET /healthz                      {status: "ok", database: "up"|"down"}
 //
 // Errors are {"error": MESSAGE, "code": CODE[, "parameter": NAME]}: 400 for a

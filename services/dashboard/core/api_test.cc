@@ -91,8 +91,21 @@ class FakeStore final : public storage::Store {
       s.k = r.k;
       s.drones = r.drones;
       s.seed = r.seed;
+      s.status = r.status;
+      s.completed = r.completed;
       s.mission_time_s = r.mission_time_s;
+      s.coverage_fraction = r.coverage_fraction;
+      s.mean_delta_px_per_m = r.mean_delta_px_per_m;
+      s.planned_delta_px_per_m = r.planned_delta_px_per_m;
+      s.agents_done_at_s = r.agents_done_at_s;
       s.study = r.study;
+      s.run_index = r.run_index;
+      s.started_at = r.started_at;
+      s.wall_time_s = r.wall_time_s;
+      s.collisions = r.collisions;
+      s.collision_s = r.collision_s;
+      s.separation_violations = r.separation_violations;
+      s.object_distance_violations = r.object_distance_violations;
       page.missions.push_back(s);
     }
     return page;
@@ -116,6 +129,12 @@ class FakeStore final : public storage::Store {
     cell.drones = 4;
     cell.runs = 3;
     cell.completed = 2;
+    cell.incomplete_coverage = 1;
+    cell.with_collision = 1;
+    cell.collisions = 2;
+    cell.collision_s = 0.75;
+    cell.separation_violations = 3;
+    cell.object_distance_violations = 4;
     cell.mission_time_s = {2, 410.5, 12.25};
     cell.mean_delta_px_per_m = {2, 300, 4};
     s.cells.push_back(cell);
@@ -178,6 +197,33 @@ TEST_F(ApiTest, ListsMissionsNewestFirstWithTotal) {
   EXPECT_EQ(r.body["missions"][0]["id"], 5);
   EXPECT_EQ(r.body["missions"][0]["variant"], "OB");  // seed 5 % 4 = 1
   EXPECT_EQ(r.body["missions"][0]["uid"], state_->missions[4].uid);
+}
+
+TEST_F(ApiTest, ListRowsCarryStatusResolutionsAndSafety) {
+  MissionRecord& r = state_->missions[2];  // seed 3: time limit
+  r.collisions = 3;
+  r.collision_s = 1.25;
+  r.separation_violations = 4;
+  r.object_distance_violations = 6;
+  r.planned_delta_px_per_m = 412.5;
+  ApiResponse response = Get("/api/missions");
+  ASSERT_EQ(response.status, 200) << response.body;
+  const json& row = response.body["missions"][2];  // newest first: 5, 4, 3
+  ASSERT_EQ(row["id"], 3);
+  EXPECT_EQ(row["status"], "time_limit");
+  EXPECT_EQ(row["completed"], false);
+  EXPECT_EQ(row["collisions"], 3);
+  EXPECT_EQ(row["collision_s"], 1.25);
+  EXPECT_EQ(row["separation_violations"], 4);
+  EXPECT_EQ(row["object_distance_violations"], 6);
+  EXPECT_EQ(row["planned_delta_px_per_m"], 412.5);
+  EXPECT_EQ(row["mean_delta_px_per_m"], *r.mean_delta_px_per_m);
+  EXPECT_TRUE(row["agents_done_at_s"].is_null());
+  // The same keys as `simcov missions list --json`.
+  const json keys = storage::ToJson(storage::MissionSummary{});
+  for (const auto& [key, value] : keys.items()) {
+    EXPECT_TRUE(row.contains(key)) << key;
+  }
 }
 
 TEST_F(ApiTest, PassesEveryFilterToTheStore) {
@@ -369,6 +415,18 @@ TEST_F(ApiTest, MissionDetailHasTheFullRecordPlusMapData) {
     if (key == "captures") continue;
     EXPECT_EQ(r.body[key], value) << key;
   }
+  // Among them the end, both resolutions and the safety figures.
+  for (const char* key :
+       {"status", "mean_delta_px_per_m", "planned_delta_px_per_m",
+        "agents_done_at_s", "collisions", "collision_s",
+        "separation_violations", "object_distance_violations"}) {
+    EXPECT_TRUE(r.body.contains(key)) << key;
+  }
+  EXPECT_EQ(r.body["collisions"], 2);  // seed 2
+  EXPECT_EQ(r.body["collision_s"], stored.collision_s);
+  EXPECT_GT(stored.collision_s, 0);
+  EXPECT_EQ(r.body["object_distance_violations"], 2);
+  EXPECT_EQ(r.body["agents_done_at_s"], *stored.agents_done_at_s);
   EXPECT_EQ(r.body["scene"]["size_y_m"], 200);
   EXPECT_EQ(r.body["scene"]["objects"][0]["id"], "block-1");
   EXPECT_EQ(r.body["tick_s"], 0.5);
@@ -431,6 +489,16 @@ TEST_F(ApiTest, StudiesAndSummary) {
   EXPECT_EQ(cell["mission_time_s"]["mean"], 410.5);
   EXPECT_EQ(cell["mission_time_s"]["stddev"], 12.25);
   EXPECT_EQ(cell["mission_time_s"]["n"], 2);
+  EXPECT_EQ(cell["completed"], 2);
+  EXPECT_EQ(cell["time_limit"], 0);
+  EXPECT_EQ(cell["incomplete_coverage"], 1);
+  EXPECT_EQ(cell["failed"], 0);
+  EXPECT_EQ(cell["interrupted"], 0);
+  EXPECT_EQ(cell["missions_with_collision"], 1);
+  EXPECT_EQ(cell["collisions"], 2);
+  EXPECT_EQ(cell["collision_s"], 0.75);
+  EXPECT_EQ(cell["separation_violations"], 3);
+  EXPECT_EQ(cell["object_distance_violations"], 4);
   EXPECT_EQ(r.body["delta_by_variant"][0]["variant"], "SB");
   EXPECT_EQ(r.body["delta_by_variant"][0]["mean_delta_px_per_m"]["mean"], 300);
 
