@@ -57,6 +57,25 @@ try {
   assert.deepEqual(ids, [...ids].sort((a, b) => b - a), "newest first");
   await page.screenshot({ path: join(shots, "dashboard-missions.png"), fullPage: true });
 
+  step = "the table shows how each mission ended and its safety figures";
+  const listed = await page.evaluate(async () => (await fetch("/api/missions")).json());
+  const byId = new Map(listed.missions.map((m) => [String(m.id), m]));
+  const shownIds = await columnTexts(1);
+  const column = async (index) => (await columnTexts(index)).map((t, i) => [byId.get(shownIds[i]), t]);
+  for (const [m, text] of await column(8)) assert.equal(text, m.status, `status of ${m.id}`);
+  for (const [m, text] of await column(12)) assert.equal(Number(text), m.collisions, `collisions of ${m.id}`);
+  for (const [m, text] of await column(13)) assert.equal(text, m.collision_s.toFixed(1), `contact of ${m.id}`);
+  for (const [m, text] of await column(14)) {
+    assert.equal(Number(text), m.separation_violations, `separation violations of ${m.id}`);
+  }
+  for (const [m, text] of await column(15)) {
+    assert.equal(Number(text), m.object_distance_violations, `object-distance violations of ${m.id}`);
+  }
+  if (expected) {
+    // The sample missions include one that ended with incomplete coverage.
+    assert.ok((await columnTexts(8)).includes("incomplete_coverage"), "an incomplete_coverage row");
+  }
+
   step = "a variant filter narrows the table";
   await page.selectOption("#filters select[name=variant]", "AD");
   await page.click("#filters button[type=submit]");
@@ -151,6 +170,16 @@ try {
   const readyObjects = mission.objects.filter((o) => o.ready_at_s !== null).length;
   assert.equal(await page.locator("#timeline rect.coverage-bar").count(), readyObjects,
     "a coverage bar per ready object");
+  const facts = await page.$$eval("#mission-facts div", (ds) =>
+    Object.fromEntries(ds.map((d) => [d.querySelector("dt").textContent, d.querySelector("dd").textContent])));
+  assert.equal(Number(facts["collisions"]), mission.collisions, "collisions fact");
+  assert.equal(facts["time in contact"], `${mission.collision_s.toFixed(1)} s`, "contact time fact");
+  assert.equal(Number(facts["separation violations (< 3 m)"]), mission.separation_violations,
+    "separation violations fact");
+  assert.equal(Number(facts["object-distance violations (< 3 m)"]), mission.object_distance_violations,
+    "object-distance violations fact");
+  assert.ok(facts["status"].startsWith(mission.status), `status fact: ${facts["status"]}`);
+  assert.ok("agents done" in facts && "δ planned" in facts, "done time and planned δ facts");
   const roleDrones = await page.$$eval("#roles rect.role-bar", (rs) =>
     [...new Set(rs.map((r) => r.getAttribute("data-drone")))]);
   assert.equal(roleDrones.length, mission.drones, "role bars for every drone");
@@ -171,6 +200,26 @@ try {
     "a bar per (scenario, variant, k) cell");
   assert.equal(await page.locator("#delta-chart rect.stat-bar").count(),
     summary.delta_by_variant.filter((d) => d.mean_delta_px_per_m.n > 0).length, "δ per variant");
+  // Cells whose missions did not all complete, or had a collision, are marked.
+  const atM = summary.cells.filter((c) => c.drones === m);
+  assert.equal(await page.locator("svg.study-chart polygon.incomplete-mark").count(),
+    atM.filter((c) => c.completed < c.runs).length, "a marker per cell that did not all complete");
+  assert.equal(await page.locator("svg.study-chart polygon.collision-mark").count(),
+    atM.filter((c) => c.missions_with_collision > 0).length, "a marker per cell with a collision");
+  if (atM.some((c) => c.completed < c.runs)) {
+    assert.ok((await page.locator("svg.study-chart text.mark-legend").count()) >= 1, "a legend line");
+  }
+  const cellRows = await page.$$eval("#study-cells tbody tr", (trs) =>
+    trs.map((tr) => [...tr.querySelectorAll("td")].map((td) => td.textContent)));
+  assert.equal(cellRows.length, summary.cells.length, "a table row per cell");
+  summary.cells.forEach((c, i) => {
+    const row = cellRows[i];
+    assert.deepEqual(row.slice(4, 10).map(Number),
+      [c.runs, c.completed, c.time_limit, c.incomplete_coverage, c.failed, c.interrupted], `ends of cell ${i}`);
+    assert.deepEqual([row[12], row[13], row[15], row[16]].map(Number),
+      [c.missions_with_collision, c.collisions, c.separation_violations, c.object_distance_violations],
+      `safety of cell ${i}`);
+  });
   await page.screenshot({ path: join(shots, "dashboard-study.png"), fullPage: true });
 
   step = "no script errors";

@@ -30,6 +30,37 @@
 
   const fmt = (v, digits = 1) => (v === null || v === undefined ? "–" : Number(v).toFixed(digits));
   const pct = (v) => `${(100 * v).toFixed(1)} %`;
+  const plural = (n, one, many) => `${n} ${n === 1 ? one : many}`;
+  const STATUS_NOTES = {
+    time_limit: "the simulated-time limit was reached first",
+    incomplete_coverage: "the agents reported done; the truth says not everything is covered",
+    failed: "a service or agent failed",
+    interrupted: "stopped before its end",
+  };
+  const ENDS = [["time_limit", "time limit"], ["incomplete_coverage", "incomplete coverage"],
+    ["failed", "failed"], ["interrupted", "interrupted"]];
+
+  // What a study cell's (or a sum of cells') markers say: how many of its
+  // missions did not complete and how they ended; its collisions.
+  function notCompletedText(c) {
+    if (c.completed === c.runs) return "";
+    const ends = ENDS.filter(([k]) => c[k] > 0).map(([k, name]) => `${c[k]} ${name}`);
+    return `${c.runs - c.completed} of ${plural(c.runs, "mission", "missions")} did not complete (${ends.join(", ")})`;
+  }
+  function collidedText(c) {
+    if (!c.missions_with_collision) return "";
+    return `${plural(c.collisions, "collision", "collisions")} in ${c.missions_with_collision} of ` +
+      `${plural(c.runs, "mission", "missions")}, ${fmt(c.collision_s)} s in contact`;
+  }
+  const cellMarks = (c) => (c ? { notCompleted: notCompletedText(c), collided: collidedText(c) } : {});
+  const COUNTS = ["runs", "completed", "time_limit", "incomplete_coverage", "failed", "interrupted",
+    "missions_with_collision", "collisions", "collision_s", "separation_violations",
+    "object_distance_violations"];
+  function sumCells(cells) {
+    const sum = {};
+    for (const k of COUNTS) sum[k] = cells.reduce((a, c) => a + c[k], 0);
+    return sum;
+  }
 
   function show(view) {
     for (const id of ["missions", "mission", "studies", "study"]) {
@@ -107,10 +138,15 @@
       cell(tr, m.k);
       cell(tr, m.drones);
       cell(tr, m.seed);
-      cell(tr, m.status, "text");
+      const status = cell(tr, m.status, m.status === "completed" ? "text" : "text status-other");
+      if (STATUS_NOTES[m.status]) status.title = STATUS_NOTES[m.status];
       cell(tr, fmt(m.mission_time_s));
       cell(tr, pct(m.coverage_fraction));
       cell(tr, fmt(m.mean_delta_px_per_m));
+      cell(tr, m.collisions, m.collisions > 0 ? "unsafe" : "");
+      cell(tr, fmt(m.collision_s));
+      cell(tr, m.separation_violations);
+      cell(tr, m.object_distance_violations);
       cell(tr, fmt(m.wall_time_s, 2));
       cell(tr, m.study === null ? "–" : (m.run_index === null ? m.study : `${m.study} #${m.run_index}`), "text");
       tr.addEventListener("click", () => { location.hash = `#/missions/${m.id}`; });
@@ -186,14 +222,18 @@
       div.append(dt, dd);
       facts.appendChild(div);
     };
-    add("status", m.status);
+    add("status", STATUS_NOTES[m.status] ? `${m.status} (${STATUS_NOTES[m.status]})` : m.status);
     add("mission time", `${fmt(m.mission_time_s)} s`);
+    add("agents done", m.agents_done_at_s === null ? "– (ended otherwise)" : `${fmt(m.agents_done_at_s)} s`);
     add("coverage", pct(m.coverage_fraction));
-    add("mean δ", m.mean_delta_px_per_m === null ? "–" : `${fmt(m.mean_delta_px_per_m)} px/m`);
+    add("δ achieved (true surfaces)", m.mean_delta_px_per_m === null ? "–" : `${fmt(m.mean_delta_px_per_m)} px/m`);
+    add("δ planned", m.planned_delta_px_per_m === null ? "–" : `${fmt(m.planned_delta_px_per_m)} px/m`);
     add("captures", `${m.captures.filter((c) => c.valid).length} valid / ${m.captures.length}`);
     add("messages", `${m.messages.sent} sent, ${m.messages.dropped} dropped`);
     add("collisions", m.collisions);
-    add("separation violations", m.separation_violations);
+    add("time in contact", `${fmt(m.collision_s)} s`);
+    add("separation violations (< 3 m)", m.separation_violations);
+    add("object-distance violations (< 3 m)", m.object_distance_violations);
     add("wall time", `${fmt(m.wall_time_s, 2)} s (${fmt(m.sim_speed_factor, 0)}× real time)`);
     add("started", m.started_at);
     add("study", m.study === null ? "–" : `${m.study}${m.run_index === null ? "" : ` #${m.run_index}`}`);
@@ -274,24 +314,30 @@
       const series = VARIANTS.filter((v) => cells.some((c) => c.variant === v));
       const fig = document.createElement("figure");
       const cap = document.createElement("figcaption");
-      cap.textContent = `Scenario ${scenario}, m = ${m}: mission time (mean ± std, s) by variant and k`;
+      cap.textContent = `Scenario ${scenario}, m = ${m}: mission time (mean ± std over completed missions, s) by variant and k`;
       const svg = document.createElementNS("http://www.w3.org/2000/svg", "svg");
       svg.classList.add("study-chart");
       svg.dataset.scenario = scenario;
       fig.append(cap, svg);
       holder.appendChild(fig);
+      const find = (k, v) => cells.find((x) => x.k === k && x.variant === v);
       C.drawGroupedBars(svg, {
         groups: ks, series, groupLabel: "k=", yLabel: "mission time (s)", colours: C.VARIANT_COLOURS,
         values: ks.map((k) => series.map((v) => {
-          const c = cells.find((x) => x.k === k && x.variant === v);
+          const c = find(k, v);
           return c ? c.mission_time_s : null;
         })),
+        marks: ks.map((k) => series.map((v) => cellMarks(find(k, v)))),
       });
     }
-    const variants = s.delta_by_variant.map((d) => d.variant);
+    // δ by variant over every cell of the study (all m), each variant's
+    // cells summed for its markers.
+    const variants = VARIANTS.filter((v) => s.cells.some((c) => c.variant === v));
+    const delta = (v) => s.delta_by_variant.find((d) => d.variant === v);
     C.drawGroupedBars($("#delta-chart"), {
       groups: [""], series: variants, groupLabel: "all runs", yLabel: "δ (px/m)", colours: C.VARIANT_COLOURS,
-      values: [s.delta_by_variant.map((d) => d.mean_delta_px_per_m)],
+      values: [variants.map((v) => (delta(v) ? delta(v).mean_delta_px_per_m : null))],
+      marks: [variants.map((v) => cellMarks(sumCells(s.cells.filter((c) => c.variant === v))))],
     });
     const tbody = $("#study-cells tbody");
     tbody.textContent = "";
@@ -303,9 +349,18 @@
       cell(tr, c.drones);
       cell(tr, c.runs);
       cell(tr, c.completed);
+      cell(tr, c.time_limit);
+      cell(tr, c.incomplete_coverage);
+      cell(tr, c.failed);
+      cell(tr, c.interrupted);
       const stat = (v) => (v.n === 0 ? "–" : `${fmt(v.mean)} ± ${fmt(v.stddev)} (n=${v.n})`);
       cell(tr, stat(c.mission_time_s));
       cell(tr, stat(c.mean_delta_px_per_m));
+      cell(tr, c.missions_with_collision, c.missions_with_collision > 0 ? "unsafe" : "");
+      cell(tr, c.collisions);
+      cell(tr, fmt(c.collision_s));
+      cell(tr, c.separation_violations);
+      cell(tr, c.object_distance_violations);
       tbody.appendChild(tr);
     }
   }

@@ -242,13 +242,45 @@ const SimcovCharts = (() => {
 
   // Grouped bars with ±std error bars (paper Fig. 6): groups along x, one
   // bar per series in each group. values[g][s] = {mean, stddev, n} or null.
-  function drawGroupedBars(svg, { groups, series, values, yLabel, groupLabel, colours }) {
-    const width = 460, height = 280, left = 56, right = 12, top = 26, bottom = 40;
+  const MARK_COLOURS = { incomplete: "#c25e00", collision: "#b00020" };
+  const MARK_LEGEND = {
+    incomplete: "cell with missions that did not complete (bar: the completed ones)",
+    collision: "cell with a collision",
+  };
+
+  // A cell's marker centred at (x, y): a triangle for missions that did not
+  // complete, a diamond for collisions; `title` is its tooltip.
+  function mark(svg, kind, x, y, title, attrs = {}) {
+    const points = kind === "incomplete"
+      ? [[x, y - 5], [x + 5, y + 4], [x - 5, y + 4]]
+      : [[x, y - 5], [x + 5, y], [x, y + 5], [x - 5, y]];
+    const p = el(svg, "polygon", {
+      ...attrs, points: points.map((q) => q.join(",")).join(" "), fill: MARK_COLOURS[kind],
+    });
+    if (title) el(p, "title", {}, title);
+    return p;
+  }
+
+  // Bars of mean ± std by group and series. `marks[i][j]`, when given,
+  // holds {notCompleted, collided}: texts (empty for none) that put a
+  // marker above the bar (or at the axis when it has no value) with a
+  // legend line below the chart.
+  function drawGroupedBars(svg, { groups, series, values, yLabel, groupLabel, colours, marks }) {
+    const cellMarks = (i, j) => (marks && marks[i] && marks[i][j]) || {};
+    const kinds = new Set();
+    groups.forEach((g, i) => series.forEach((s, j) => {
+      if (cellMarks(i, j).notCompleted) kinds.add("incomplete");
+      if (cellMarks(i, j).collided) kinds.add("collision");
+    }));
+    const legendLines = ["incomplete", "collision"].filter((k) => kinds.has(k));
+    const width = 460, left = 56, right = 12, top = 26, bottom = 40;
+    const plotBottom = 280 - bottom;
+    const height = 280 + 16 * legendLines.length;
     clear(svg, width, height);
     let hi = 0;
     for (const row of values) for (const v of row) if (v) hi = Math.max(hi, v.mean + v.stddev);
-    hi = hi > 0 ? hi * 1.08 : 1;
-    const sy = (v) => height - bottom - (v / hi) * (height - top - bottom);
+    hi = hi > 0 ? hi * (kinds.size ? 1.18 : 1.08) : 1;
+    const sy = (v) => plotBottom - (v / hi) * (plotBottom - top);
     const gw = (width - left - right) / Math.max(groups.length, 1);
     const bw = (gw * 0.8) / Math.max(series.length, 1);
     yAxis(svg, sy, 0, hi, left, yLabel);
@@ -258,11 +290,19 @@ const SimcovCharts = (() => {
     });
     groups.forEach((g, i) => {
       const gx = left + i * gw + gw * 0.1;
-      el(svg, "text", { x: left + i * gw + gw / 2, y: height - bottom + 16, "text-anchor": "middle" }, `${groupLabel}${g}`);
+      el(svg, "text", { x: left + i * gw + gw / 2, y: plotBottom + 16, "text-anchor": "middle" }, `${groupLabel}${g}`);
       series.forEach((s, j) => {
         const v = values[i][j];
-        if (!v || v.n === 0) return;
         const x = gx + j * bw;
+        const m = cellMarks(i, j);
+        let my = (v && v.n > 0 ? sy(v.mean + v.stddev) : sy(0)) - 8;
+        const cell = { "data-series": s, "data-group": g };
+        if (m.notCompleted) {
+          mark(svg, "incomplete", x + bw * 0.45, my, m.notCompleted, { class: "incomplete-mark", ...cell });
+          my -= 11;
+        }
+        if (m.collided) mark(svg, "collision", x + bw * 0.45, my, m.collided, { class: "collision-mark", ...cell });
+        if (!v || v.n === 0) return;
         const bar = el(svg, "rect", {
           class: "stat-bar", "data-series": s, "data-group": g,
           x, y: sy(v.mean), width: bw * 0.9, height: sy(0) - sy(v.mean), fill: colours[s] || "#888",
@@ -274,6 +314,11 @@ const SimcovCharts = (() => {
           el(svg, "line", { x1: mid - 3, x2: mid + 3, y1: sy(e), y2: sy(e), stroke: "#222" });
         }
       });
+    });
+    legendLines.forEach((kind, n) => {
+      const y = 280 + 16 * n + 4;
+      mark(svg, kind, left + 6, y - 4);
+      el(svg, "text", { class: "mark-legend", x: left + 16, y }, MARK_LEGEND[kind]);
     });
   }
 
