@@ -503,13 +503,13 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
   }
   // The drones ended it (every live drone said done), or the time limit
   // did; the truth alone says whether it is completed.
-  const bool agents_done = stats.agents_done_at_s() >= 0;
+  const bool drones_done = stats.agents_done_at_s() >= 0;
   record.completed = failure.empty() && all_covered;
   record.status = !failure.empty()   ? storage::MissionStatus::kFailed
                   : record.completed ? storage::MissionStatus::kCompleted
                   : agents_done ? storage::MissionStatus::kIncompleteCoverage
                                 : storage::MissionStatus::kTimeLimit;
-  if (agents_done && failure.empty()) {
+  if (drones_done && failure.empty()) {
     record.agents_done_at_s = stats.agents_done_at_s();
   }
   if (!failure.empty()) spdlog::error("mission failed: {}", failure);
