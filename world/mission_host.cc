@@ -34,7 +34,7 @@ absl::Status MissionHost::Load(const ScenarioSpec& scenario, int drone_count,
   return absl::OkStatus();
 }
 
-absl::Status MissionHost::Start(double realtime_factor) {
+absl::Status MissionHost::Start(double realtime_factor, int k) {
   std::unique_lock<std::mutex> lock(mu_);
   if (!sim_) return absl::FailedPreconditionError("no scenario loaded");
   if (!std::isfinite(realtime_factor) || realtime_factor < 0) {
@@ -44,6 +44,7 @@ absl::Status MissionHost::Start(double realtime_factor) {
   if (started_) {
     return absl::FailedPreconditionError("the mission was already started");
   }
+  if (absl::Status s = sim_->SetMissionK(k); !s.ok()) return s;
   started_ = true;
   realtime_factor_ = realtime_factor;
   start_wall_ = std::chrono::steady_clock::now();

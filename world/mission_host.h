@@ -42,9 +42,10 @@ class MissionHost {
   // Replaces the mission. FAILED_PRECONDITION while one is running.
   absl::Status Load(const ScenarioSpec& scenario, int drone_count,
                     uint64_t seed, const WorldConfig& config);
-  // Starts the clock; ticks run once every drone has joined.
+  // Starts the clock with the mission's k (views per capture group,
+  // 1 <= k <= m); ticks run once every drone has joined.
   // realtime_factor: 0 = as fast as possible, 1 = real time.
-  absl::Status Start(double realtime_factor);
+  absl::Status Start(double realtime_factor, int k);
   // Ends the running mission (agents get mission_over).
   absl::Status Stop();
   // Wakes every waiting thread and refuses new work (server shutdown).

@@ -99,6 +99,15 @@ std::shared_ptr<const DepthFrame> Simulation::Frame(int id,
   return nullptr;
 }
 
+absl::Status Simulation::SetMissionK(int k) {
+  if (k < 1 || k > drone_count()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("k must be in [1, ", drone_count(), "], got ", k));
+  }
+  k_ = k;
+  return absl::OkStatus();
+}
+
 absl::Status Simulation::ValidateCommand(int id,
                                          const DroneCommand& command) const {
   if (command.tick != tick_) {
@@ -115,6 +124,16 @@ absl::Status Simulation::ValidateCommand(int id,
             ValidateCaptureRequest(*command.capture, drone_count());
         !s.ok()) {
       return s;
+    }
+    // A contract check, not a verdict: the mission's k is public.
+    if (k_ < 1) {
+      return absl::FailedPreconditionError(
+          "capture: the mission's k is not set (WorldAdmin.Start sets it)");
+    }
+    if (command.capture->k != k_) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("capture.k must be the mission's k = ", k_, ", got ",
+                       command.capture->k));
     }
     if (completed_groups_.count(command.capture->group_id)) {
       return absl::FailedPreconditionError(
@@ -373,6 +392,7 @@ MissionStats Simulation::Stats() const {
   s.sim_time_s = sim_time_s();
   s.mission_over = over_;
   s.end_reason = end_reason_;
+  s.k = k_;
   for (const Drone& d : drones_) {
     s.drones.push_back({d.state.id, d.state.distance_flown_m, d.collisions,
                         d.captures, d.state.status, d.failed_at_s});

@@ -72,6 +72,7 @@ struct MissionStats {
   int groups_invalid = 0;
   int64_t frames_rendered = 0;
   int64_t rays_cast = 0;
+  int k = 0;  // the mission's k (0 until set)
   std::vector<DroneStats> drones;
 };
 
@@ -121,9 +122,15 @@ class Simulation {
   // Every group evaluated so far, in order.
   const std::vector<GroupResult>& capture_log() const { return log_; }
 
+  // Sets the mission's k, views per capture group (WorldAdmin.Start).
+  // INVALID_ARGUMENT unless 1 <= k <= drone_count().
+  absl::Status SetMissionK(int k);
+  int mission_k() const { return k_; }
+
   // Checks a command of drone `id` for the current tick. Errors name the
-  // field: INVALID_ARGUMENT (NaN, limits, wrong tick, bad partition) or
-  // FAILED_PRECONDITION (a group id already completed).
+  // field: INVALID_ARGUMENT (NaN, limits, wrong tick, bad partition,
+  // capture.k other than the mission's) or FAILED_PRECONDITION (a group id
+  // already completed, a capture before the mission's k is set).
   absl::Status ValidateCommand(int id, const DroneCommand& command) const;
 
   // Runs the current tick with `commands` (by drone id; missing or invalid
@@ -186,6 +193,7 @@ class Simulation {
   std::vector<GroupResult> log_;
   size_t next_event_ = 0;
   int64_t tick_ = 0;
+  int k_ = 0;  // the mission's k, 0 until SetMissionK
   bool over_ = false;
   std::string end_reason_;
   MissionStats counters_;

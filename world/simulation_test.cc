@@ -18,12 +18,15 @@ ScenarioSpec WallScenario() {
   return s;
 }
 
+// A mission of m drones with k = min(2, m).
 std::unique_ptr<Simulation> Make(const ScenarioSpec& s, int m,
                                  WorldConfig config = {}) {
   absl::StatusOr<std::unique_ptr<Simulation>> sim =
       Simulation::Create(s, m, 7, config);
   EXPECT_TRUE(sim.ok()) << sim.status();
-  return sim.ok() ? *std::move(sim) : nullptr;
+  if (!sim.ok()) return nullptr;
+  EXPECT_TRUE((*sim)->SetMissionK(std::min(2, m)).ok());
+  return *std::move(sim);
 }
 
 DroneCommand GoTo(const Simulation& sim, const geo::Vec3& p, double yaw = 0) {
@@ -274,6 +277,21 @@ TEST(SimulationTest, SameSeedSameMission) {
     return trace;
   };
   EXPECT_EQ(run(), run());
+}
+
+TEST(SimulationTest, TheMissionsKIsRequiredAndBounded) {
+  absl::StatusOr<std::unique_ptr<Simulation>> sim =
+      Simulation::Create(WallScenario(), 2, 7, WorldConfig{});
+  ASSERT_TRUE(sim.ok());
+  DroneCommand c = GoTo(**sim, {0, 0, 5});
+  c.capture = Request();
+  EXPECT_EQ((*sim)->ValidateCommand(1, c).code(),
+            absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ((*sim)->SetMissionK(0).message(), "k must be in [1, 2], got 0");
+  EXPECT_EQ((*sim)->SetMissionK(3).message(), "k must be in [1, 2], got 3");
+  ASSERT_TRUE((*sim)->SetMissionK(2).ok());
+  EXPECT_EQ((*sim)->Stats().k, 2);
+  EXPECT_TRUE((*sim)->ValidateCommand(1, c).ok());
 }
 
 TEST(SimulationTest, MissionEndsWhenObjectsAreCoveredOrTimeIsUp) {

@@ -79,7 +79,9 @@ Services* Setup() {
   {
     grpc::ClientContext context;
     v1::StartResponse started;
-    s->admin->Start(&context, v1::StartRequest(), &started);
+    v1::StartRequest start;
+    start.set_k(1);  // the one scripted drone
+    s->admin->Start(&context, start, &started);
   }
   // Turn towards block-1 at (60, -40) and wait for a frame.
   v1::Observation obs;

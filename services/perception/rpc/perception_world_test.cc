@@ -97,7 +97,9 @@ class PerceptionWorldTest : public ::testing::Test {
     grpc::ClientContext context;
     rpc::SetDeadline(context, std::chrono::seconds(10));
     v1::StartResponse started;
-    ASSERT_TRUE(admin_->Start(&context, v1::StartRequest(), &started).ok());
+    v1::StartRequest start;
+    start.set_k(1);  // the one scripted drone
+    ASSERT_TRUE(admin_->Start(&context, start, &started).ok());
   }
 
   rpc::Supervisor supervisor_;

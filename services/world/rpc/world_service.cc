@@ -422,7 +422,10 @@ grpc::Status WorldAdminImpl::Start(grpc::ServerContext*,
                                    const v1::StartRequest* request,
                                    v1::StartResponse*) {
   return simcov::rpc::Guard("WorldAdmin.Start", [&]() -> absl::Status {
-    return host_->Start(request->realtime_factor());
+    // The host checks 1 <= k <= m; the clamp only keeps the cast defined.
+    return host_->Start(
+        request->realtime_factor(),
+        static_cast<int>(std::min<uint32_t>(request->k(), 1u << 20)));
   });
 }
 

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <thread>
 
@@ -62,10 +63,52 @@ class WorldServiceTest : public ::testing::Test {
     grpc::ClientContext ctx;
     return admin_stub_->LoadScenario(&ctx, req, &summary);
   }
-  grpc::Status Start() {
+  grpc::Status Start(uint32_t k = 1) {
     grpc::ClientContext ctx;
+    v1::StartRequest req;
+    req.set_k(k);
     v1::StartResponse resp;
-    return admin_stub_->Start(&ctx, v1::StartRequest(), &resp);
+    return admin_stub_->Start(&ctx, req, &resp);
+  }
+  v1::Stats Stats() {
+    grpc::ClientContext ctx;
+    v1::Stats stats;
+    EXPECT_TRUE(admin_stub_->GetStats(&ctx, v1::StatsRequest(), &stats).ok());
+    return stats;
+  }
+  grpc::Status FetchFrame(uint32_t id, uint64_t tick, bool capture,
+                          v1::DepthFrame* frame) {
+    v1::DepthFrameRequest req;
+    req.set_drone_id(id);
+    req.set_tick(tick);
+    req.set_capture(capture);
+    grpc::ClientContext ctx;
+    return drive_stub_->GetDepthFrame(&ctx, req, frame);
+  }
+
+  // Drone `id` answers every observation with `script`'s command (the tick
+  // is filled in) until mission_over, or until `script` returns false (the
+  // agent closes its stream). Returns every observation received.
+  using Script = std::function<bool(const v1::Observation&, v1::DriveCommand*)>;
+  std::vector<v1::Observation> Run(int id, const Script& script) {
+    std::vector<v1::Observation> seen;
+    grpc::ClientContext ctx;
+    auto stream = drive_stub_->Drive(&ctx);
+    v1::DriveCommand join;
+    join.set_drone_id(id);
+    if (!stream->Write(join)) return seen;
+    v1::Observation obs;
+    while (stream->Read(&obs)) {
+      seen.push_back(obs);
+      if (obs.mission_over()) break;
+      v1::DriveCommand cmd;
+      if (!script(obs, &cmd)) break;
+      cmd.set_tick(obs.tick());
+      if (!stream->Write(cmd)) break;
+    }
+    stream->WritesDone();
+    stream->Finish();
+    return seen;
   }
 
   // Drone `id` follows its script until mission_over; returns its trajectory
@@ -399,6 +442,18 @@ TEST_F(WorldServiceTest, WatchStateStreamsSnapshots) {
   ASSERT_GE(ticks.size(), 2u);
   EXPECT_EQ(ticks.back(), 40u);
   for (size_t i = 1; i < ticks.size(); ++i) EXPECT_GT(ticks[i], ticks[i - 1]);
+}
+
+TEST_F(WorldServiceTest, StartRequiresTheMissionsK) {
+  ASSERT_TRUE(Load(2, 5.0).ok());
+  grpc::Status s = Start(0);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(s.error_message(), "k must be in [1, 2], got 0");
+  s = Start(3);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(s.error_message(), "k must be in [1, 2], got 3");
+  ASSERT_TRUE(Start(2).ok());
+  EXPECT_EQ(Stats().k(), 2u);
 }
 
 }  // namespace
