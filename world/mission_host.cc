@@ -120,7 +120,7 @@ bool MissionHost::TakeLocked(int id, int64_t generation, ObservationView* out) {
   out->drone_count = sim.drone_count();
   out->state = sim.drone(id);
   out->frame_ready = sim.frame_ready(id);
-  out->capture_results = sim.last_results(id);
+  out->shutters = sim.shutters(id);
   auto rs = reported_status_.find(id);
   out->command_status =
       rs != reported_status_.end() ? rs->second : sim.last_command_status(id);

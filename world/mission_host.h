@@ -21,7 +21,9 @@
 
 namespace simcov::world {
 
-// What a drone gets at a tick: its own state and sensor news only.
+// What a drone gets at a tick: its own state and sensor news only, never a
+// judgement derived from the truth (no capture verdict, no reason the
+// mission ended).
 struct ObservationView {
   int64_t tick = 0;
   double sim_time_s = 0;
@@ -29,8 +31,8 @@ struct ObservationView {
   int drone_count = 0;
   DroneState state;
   bool frame_ready = false;
-  std::vector<GroupResult> capture_results;  // of the previous command
-  absl::Status command_status;               // of the previous command
+  std::vector<Shutter> shutters;  // fired by the previous command
+  absl::Status command_status;    // of the previous command
   bool mission_over = false;
   DroneLimits limits;
 };

@@ -99,6 +99,14 @@ std::shared_ptr<const DepthFrame> Simulation::Frame(int id,
   return nullptr;
 }
 
+std::shared_ptr<const DepthFrame> Simulation::CaptureImage(int id,
+                                                           int64_t tick) const {
+  for (const auto& f : drones_[id - 1].capture_images) {
+    if (f->tick == tick) return f;
+  }
+  return nullptr;
+}
+
 absl::Status Simulation::SetMissionK(int k) {
   if (k < 1 || k > drone_count()) {
     return absl::InvalidArgumentError(
@@ -176,14 +184,43 @@ void Simulation::ApplyEvents() {
   if (scene_->Update(sim_time_s())) collision_->Sync();
 }
 
-void Simulation::RenderFrames() {
-  for (Drone& d : drones_) d.frame_ready = false;
-  if (tick_ % config_.FrameIntervalTicks() != 0) return;
+std::vector<Sphere> Simulation::Bodies() const {
   std::vector<Sphere> all;
   for (const Drone& d : drones_) {
     if (d.state.status == DroneStatus::kFailed) continue;
     all.push_back({d.state.position_m, config_.limits.radius_m, d.state.id});
   }
+  return all;
+}
+
+void Simulation::RenderCaptureImage(Drone& d, const CameraPose& pose,
+                                    const std::vector<Sphere>& bodies) {
+  std::vector<Sphere> others;
+  for (const Sphere& s : bodies) {
+    if (s.drone_id != d.state.id) others.push_back(s);
+  }
+  auto image = std::make_shared<DepthFrame>();
+  image->drone_id = d.state.id;
+  image->tick = tick_;
+  image->sim_time_s = sim_time_s();
+  // A noise stream of its own: the capture is another exposure than the
+  // camera-rate frame of the same tick.
+  camera_->Render(pose, others,
+                  MixSeed(MixSeed(seed_, 0x5348555454455253ull),
+                          static_cast<uint64_t>(tick_) * 1024 +
+                              static_cast<uint64_t>(d.state.id)),
+                  image.get());
+  counters_.rays_cast += static_cast<int64_t>(image->width) * image->height;
+  d.capture_images.push_back(std::move(image));
+  while (static_cast<int>(d.capture_images.size()) > config_.frames_kept) {
+    d.capture_images.pop_front();
+  }
+}
+
+void Simulation::RenderFrames() {
+  for (Drone& d : drones_) d.frame_ready = false;
+  if (tick_ % config_.FrameIntervalTicks() != 0) return;
+  const std::vector<Sphere> all = Bodies();
   const double now = sim_time_s();
   const int objects = scene_->object_count();
   std::vector<Sphere> others;
@@ -300,7 +337,7 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
   std::vector<Setpoint> setpoints(m);
   std::map<std::string, std::vector<CaptureMember>> groups;
   for (Drone& d : drones_) {
-    d.last_results.clear();
+    d.shutters.clear();
     d.command_status = absl::OkStatus();
     if (d.state.status == DroneStatus::kFailed) continue;
     auto it = commands.find(d.state.id);
@@ -317,8 +354,16 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
            *it->second.capture});
     }
   }
-  // Captures of tick t are checked with the poses of tick t.
+  // Captures of tick t are taken and scored with the poses of tick t: the
+  // shutter fires for every accepted capture, whatever its group's score.
+  const std::vector<Sphere> bodies =
+      groups.empty() ? std::vector<Sphere>{} : Bodies();
   for (auto& [id, members] : groups) {
+    for (const CaptureMember& mem : members) {
+      Drone& d = drones_[mem.drone_id - 1];
+      RenderCaptureImage(d, mem.pose, bodies);
+      d.shutters.push_back({id, tick_});
+    }
     GroupResult r = validator_->Evaluate(members, tick_);
     if (r.object_index >= 0 && r.object_index < scene_->object_count()) {
       r.object_id = scene_->shapes()[r.object_index].id;
@@ -328,9 +373,6 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
       completed_groups_.insert(id);
     } else {
       ++counters_.groups_invalid;
-    }
-    for (const CaptureMember& mem : members) {
-      drones_[mem.drone_id - 1].last_results.push_back(r);
     }
     log_.push_back(std::move(r));
   }

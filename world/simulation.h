@@ -49,6 +49,13 @@ struct DroneCommand {
   std::optional<double> camera_pitch = std::nullopt;
 };
 
+// The drone's shutter fired: its camera took an image for a capture
+// request. What the drone may learn of its capture, nothing more.
+struct Shutter {
+  std::string group_id;
+  int64_t tick = 0;  // tick the image was taken at
+};
+
 struct DroneStats {
   int id = 0;
   double distance_flown_m = 0;
@@ -111,15 +118,20 @@ class Simulation {
   bool frame_ready(int id) const { return drones_[id - 1].frame_ready; }
   // Frame of drone `id` rendered at `tick` (< 0: the latest), or null.
   std::shared_ptr<const DepthFrame> Frame(int id, int64_t tick) const;
-  // Results of the groups drone `id` took part in during the last Step.
-  const std::vector<GroupResult>& last_results(int id) const {
-    return drones_[id - 1].last_results;
+  // The image drone `id`'s shutter took at `tick` for a capture, or null
+  // (the last frames_kept are kept, apart from the camera-rate frames).
+  std::shared_ptr<const DepthFrame> CaptureImage(int id, int64_t tick) const;
+  // Shutters of drone `id` fired by the commands of the last Step (the
+  // captures it submitted that passed validation).
+  const std::vector<Shutter>& shutters(int id) const {
+    return drones_[id - 1].shutters;
   }
   // Validation outcome of drone `id`'s last command.
   const absl::Status& last_command_status(int id) const {
     return drones_[id - 1].command_status;
   }
-  // Every group evaluated so far, in order.
+  // Every group evaluated so far, in order (the admin face's; never a
+  // drone's).
   const std::vector<GroupResult>& capture_log() const { return log_; }
 
   // Sets the mission's k, views per capture group (WorldAdmin.Start).
@@ -165,14 +177,20 @@ class Simulation {
     bool frame_ready = false;
     double camera_pitch = 0;  // gimbal pitch, radians
     std::deque<std::shared_ptr<const DepthFrame>> frames;
-    std::vector<GroupResult> last_results;
+    std::deque<std::shared_ptr<const DepthFrame>> capture_images;
+    std::vector<Shutter> shutters;
     absl::Status command_status;
   };
 
   Simulation(const ScenarioSpec& scenario, uint64_t seed,
              const WorldConfig& config);
   void ApplyEvents();
+  // Bodies of every live drone at their current positions.
+  std::vector<Sphere> Bodies() const;
   void RenderFrames();
+  // The capture image of drone `d` at the current tick, from `pose`.
+  void RenderCaptureImage(Drone& d, const CameraPose& pose,
+                          const std::vector<Sphere>& bodies);
   void CheckEnd();
 
   ScenarioSpec scenario_;

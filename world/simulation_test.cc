@@ -29,6 +29,15 @@ std::unique_ptr<Simulation> Make(const ScenarioSpec& s, int m,
   return *std::move(sim);
 }
 
+// The groups scored in the last Step.
+std::vector<GroupResult> LastGroups(const Simulation& sim) {
+  std::vector<GroupResult> out;
+  for (const GroupResult& r : sim.capture_log()) {
+    if (r.tick == sim.tick() - 1) out.push_back(r);
+  }
+  return out;
+}
+
 DroneCommand GoTo(const Simulation& sim, const geo::Vec3& p, double yaw = 0) {
   return DroneCommand{sim.tick(), Setpoint::GoTo(p, yaw), std::nullopt};
 }
@@ -70,13 +79,15 @@ TEST(SimulationTest, CapturesOfOneGroupMustShareATick) {
   DroneCommand c1 = GoTo(*sim, {15, -2, 10});
   c1.capture = Request();
   sim->Step({{1, c1}, {2, GoTo(*sim, {15, 2, 10})}});
-  ASSERT_EQ(sim->last_results(1).size(), 1u);
-  EXPECT_EQ(sim->last_results(1)[0].outcome, CaptureOutcome::kIncompleteGroup);
+  ASSERT_EQ(LastGroups(*sim).size(), 1u);
+  EXPECT_EQ(LastGroups(*sim)[0].outcome, CaptureOutcome::kIncompleteGroup);
+  EXPECT_EQ(LastGroups(*sim)[0].drone_ids, std::vector<int>{1});
   DroneCommand c2 = GoTo(*sim, {15, 2, 10});
   c2.capture = Request();
   sim->Step({{1, GoTo(*sim, {15, -2, 10})}, {2, c2}});
-  EXPECT_EQ(sim->last_results(2)[0].outcome, CaptureOutcome::kIncompleteGroup);
-  EXPECT_TRUE(sim->last_results(1).empty());
+  ASSERT_EQ(LastGroups(*sim).size(), 1u);
+  EXPECT_EQ(LastGroups(*sim)[0].outcome, CaptureOutcome::kIncompleteGroup);
+  EXPECT_EQ(LastGroups(*sim)[0].drone_ids, std::vector<int>{2});
   EXPECT_EQ(sim->coverage().OverallFraction(), 0);
   // Same tick: valid, cells marked.
   c1 = GoTo(*sim, {15, -2, 10});
@@ -84,12 +95,12 @@ TEST(SimulationTest, CapturesOfOneGroupMustShareATick) {
   c2 = GoTo(*sim, {15, 2, 10});
   c2.capture = Request();
   sim->Step({{1, c1}, {2, c2}});
-  ASSERT_EQ(sim->last_results(1).size(), 1u);
-  EXPECT_EQ(sim->last_results(1)[0].outcome, CaptureOutcome::kValid)
-      << sim->last_results(1)[0].reason;
+  ASSERT_EQ(LastGroups(*sim).size(), 1u);
+  const GroupResult valid = LastGroups(*sim)[0];
+  EXPECT_EQ(valid.outcome, CaptureOutcome::kValid) << valid.reason;
   EXPECT_GT(sim->coverage().ObjectFraction(0), 0);
-  EXPECT_EQ(sim->last_results(1)[0].object_id, sim->scene().shapes()[0].id);
-  EXPECT_EQ(sim->last_results(1)[0].partition[2], Request().partition[2]);
+  EXPECT_EQ(valid.object_id, sim->scene().shapes()[0].id);
+  EXPECT_EQ(valid.partition[2], Request().partition[2]);
   EXPECT_EQ(sim->Stats().groups_valid, 1);
   EXPECT_EQ(sim->Stats().groups_invalid, 2);
   // A completed group id cannot be used again.
@@ -110,8 +121,11 @@ TEST(SimulationTest, CameraPitchOfTheCommandIsUsedForCaptures) {
   c2.capture = Request();
   c2.camera_pitch = -M_PI / 2;
   sim->Step({{1, c1}, {2, c2}});
-  ASSERT_EQ(sim->last_results(1).size(), 1u);
-  EXPECT_EQ(sim->last_results(1)[0].outcome, CaptureOutcome::kOffTarget);
+  ASSERT_EQ(LastGroups(*sim).size(), 1u);
+  EXPECT_EQ(LastGroups(*sim)[0].outcome, CaptureOutcome::kOffTarget);
+  // The capture images were taken looking down all the same.
+  ASSERT_NE(sim->CaptureImage(1, sim->tick() - 1), nullptr);
+  EXPECT_EQ(sim->CaptureImage(1, sim->tick() - 1)->pose.pitch, -M_PI / 2);
   // Level again (the pitch persists until changed): valid.
   c1 = GoTo(*sim, {15, -2, 10});
   c1.capture = Request();
@@ -121,9 +135,9 @@ TEST(SimulationTest, CameraPitchOfTheCommandIsUsedForCaptures) {
   c2.capture = c1.capture;
   c2.camera_pitch = 0;
   sim->Step({{1, c1}, {2, c2}});
-  ASSERT_EQ(sim->last_results(2).size(), 1u);
-  EXPECT_EQ(sim->last_results(2)[0].outcome, CaptureOutcome::kValid)
-      << sim->last_results(2)[0].reason;
+  ASSERT_EQ(LastGroups(*sim).size(), 1u);
+  EXPECT_EQ(LastGroups(*sim)[0].outcome, CaptureOutcome::kValid)
+      << LastGroups(*sim)[0].reason;
 }
 
 TEST(SimulationTest, InvalidCommandIsHeldAndReported) {
@@ -277,6 +291,68 @@ TEST(SimulationTest, SameSeedSameMission) {
     return trace;
   };
   EXPECT_EQ(run(), run());
+}
+
+TEST(SimulationTest, ShutterFiresAndTheCaptureImageIsKept) {
+  auto sim = Make(WallScenario(), 2);
+  FlyToPair(*sim);
+  EXPECT_TRUE(sim->shutters(1).empty());
+  const int64_t t = sim->tick();
+  const DroneState before = sim->drone(1);
+  DroneCommand c1 = GoTo(*sim, {15, -2, 10});
+  c1.capture = Request();
+  c1.camera_pitch = 0.1;  // this tick's pitch is the capture's
+  // Drone 2 captures alone in a k = 2 mission: its group is incomplete,
+  // but its shutter fires all the same.
+  DroneCommand c2 = GoTo(*sim, {15, 2, 10});
+  c2.capture = Request();
+  c2.capture->group_id = "alone";
+  sim->Step({{1, c1}, {2, c2}});
+  ASSERT_EQ(sim->shutters(1).size(), 1u);
+  EXPECT_EQ(sim->shutters(1)[0].group_id, "box/wall-3/p0");
+  EXPECT_EQ(sim->shutters(1)[0].tick, t);
+  ASSERT_EQ(sim->shutters(2).size(), 1u);
+  EXPECT_EQ(sim->shutters(2)[0].group_id, "alone");
+  // The image: the pose of tick t, this tick's pitch, at camera sampling.
+  std::shared_ptr<const DepthFrame> image = sim->CaptureImage(1, t);
+  ASSERT_NE(image, nullptr);
+  EXPECT_EQ(image->tick, t);
+  EXPECT_EQ(image->pose.position, before.position_m);
+  EXPECT_EQ(image->pose.yaw, before.yaw);
+  EXPECT_EQ(image->pose.pitch, 0.1);
+  EXPECT_EQ(image->width, 160);
+  // Looking at the wall 10 m away: the centre pixel is about 10 m deep.
+  EXPECT_NEAR(image->depth_m[45 * 160 + 80], 10 / std::cos(0.1), 0.3);
+  EXPECT_EQ(sim->CaptureImage(1, t + 1), nullptr);
+  // Kept apart from the camera-rate frames.
+  if (sim->Frame(1, t) != nullptr) {
+    EXPECT_NE(sim->Frame(1, t), image);
+  }
+  // The next step fires nothing.
+  sim->Step({{1, GoTo(*sim, {15, -2, 10})}, {2, GoTo(*sim, {15, 2, 10})}});
+  EXPECT_TRUE(sim->shutters(1).empty());
+  EXPECT_NE(sim->CaptureImage(1, t), nullptr);
+  // The last frames_kept images are kept.
+  for (int i = 0; i < 10; ++i) {
+    DroneCommand c = GoTo(*sim, {15, -2, 10});
+    c.capture = Request();
+    c.capture->group_id = absl::StrCat("again-", i);
+    sim->Step({{1, c}, {2, GoTo(*sim, {15, 2, 10})}});
+  }
+  EXPECT_EQ(sim->CaptureImage(1, t), nullptr);
+  EXPECT_NE(sim->CaptureImage(1, sim->tick() - 1), nullptr);
+  EXPECT_NE(sim->CaptureImage(1, sim->tick() - 8), nullptr);
+  EXPECT_EQ(sim->CaptureImage(1, sim->tick() - 9), nullptr);
+  // A refused command fires no shutter.
+  DroneCommand bad = GoTo(*sim, {15, -2, 10});
+  bad.capture = Request();
+  bad.capture->k = 1;
+  sim->Step({{1, bad}, {2, GoTo(*sim, {15, 2, 10})}});
+  EXPECT_TRUE(sim->shutters(1).empty());
+  EXPECT_EQ(sim->last_command_status(1).code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(sim->last_command_status(1).message(),
+            "capture.k must be the mission's k = 2, got 1");
 }
 
 TEST(SimulationTest, TheMissionsKIsRequiredAndBounded) {

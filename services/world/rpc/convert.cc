@@ -267,6 +267,11 @@ void ObservationToProto(const ObservationView& in, v1::Observation* out) {
   out->set_sim_time_s(in.sim_time_s);
   DroneStateToProto(in.state, out->mutable_state());
   out->set_frame_ready(in.frame_ready);
+  for (const Shutter& s : in.shutters) {
+    v1::Shutter* ps = out->add_shutters();
+    ps->set_group_id(s.group_id);
+    ps->set_tick(static_cast<uint64_t>(s.tick));
+  }
   out->set_mission_over(in.mission_over);
   out->set_tick_s(in.tick_s);
   out->mutable_command_status()->set_code(

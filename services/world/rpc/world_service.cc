@@ -353,11 +353,20 @@ grpc::Status WorldDriveImpl::GetDepthFrame(grpc::ServerContext*,
             "drone_id must be in [1, ", sim.drone_count(), "], got ", id));
         return;
       }
-      const int64_t tick = request->tick() == 0
-                               ? -1
-                               : static_cast<int64_t>(std::min<uint64_t>(
-                                     request->tick(), uint64_t{1} << 62));
-      frame = sim.Frame(static_cast<int>(id), tick);
+      const int64_t asked = static_cast<int64_t>(
+          std::min<uint64_t>(request->tick(), uint64_t{1} << 62));
+      if (request->capture()) {
+        // The tick is the shutter's, never "latest": 0 is tick 0.
+        frame = sim.CaptureImage(static_cast<int>(id), asked);
+        if (!frame) {
+          found = absl::NotFoundError(absl::StrCat(
+              "no capture image of drone ", id, " at tick ", request->tick(),
+              " (one is taken per accepted capture; the last ",
+              sim.config().frames_kept, " are kept)"));
+        }
+        return;
+      }
+      frame = sim.Frame(static_cast<int>(id), asked == 0 ? -1 : asked);
       if (!frame) {
         found = absl::NotFoundError(
             absl::StrCat("no frame of drone ", id, " at tick ", request->tick(),

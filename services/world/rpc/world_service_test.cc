@@ -27,6 +27,14 @@ obstacles:
   - box: {center_m: [0, 60], size_m: [3, 3], height_m: 30, yaw_deg: 0}
 )";
 
+// A 10 x 40 x 20 m box whose west wall is the plane x = 25.
+constexpr char kWall[] = R"(name: wall
+area: {size_x_m: 240, size_y_m: 240}
+objects:
+  - id: box
+    box: {center_m: [30, 0], size_m: [10, 40], height_m: 20, yaw_deg: 0}
+)";
+
 class WorldServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -51,9 +59,12 @@ class WorldServiceTest : public ::testing::Test {
                       std::chrono::seconds(2));
   }
 
-  grpc::Status Load(int drones, double max_time_s, uint64_t seed = 3) {
+  grpc::Status Load(int drones, double max_time_s, uint64_t seed = 3,
+                    const char* yaml = kScenario,
+                    v1::MissionEnd end = v1::MISSION_END_UNSPECIFIED) {
     v1::LoadScenarioRequest req;
-    req.set_yaml(kScenario);
+    req.set_yaml(yaml);
+    req.mutable_config()->set_mission_end(end);
     req.set_source_name("two-blocks.yaml");
     req.set_drone_count(drones);
     req.set_seed(seed);
@@ -454,6 +465,121 @@ TEST_F(WorldServiceTest, StartRequiresTheMissionsK) {
   EXPECT_EQ(s.error_message(), "k must be in [1, 2], got 3");
   ASSERT_TRUE(Start(2).ok());
   EXPECT_EQ(Stats().k(), 2u);
+}
+
+TEST_F(WorldServiceTest, ShutterAndCaptureImageInsteadOfAVerdict) {
+  // Field 5 (the capture verdict) is gone from what a drone receives.
+  EXPECT_EQ(v1::Observation::descriptor()->FindFieldByNumber(5), nullptr);
+  grpc::ClientContext watch_ctx;
+  auto watch = drive_stub_->WatchFrames(&watch_ctx, v1::WatchFramesRequest());
+  v1::DepthFrame first;
+  ASSERT_TRUE(watch->Read(&first));
+  std::mutex mu;
+  std::condition_variable arrived;
+  std::vector<v1::DepthFrame> watched;
+  std::thread reader([&] {
+    v1::DepthFrame f;
+    while (watch->Read(&f)) {
+      std::lock_guard<std::mutex> lock(mu);
+      watched.push_back(f);
+      arrived.notify_all();
+    }
+  });
+
+  // 20 ticks, k = 1; drone 1 captures at tick 5 and sends a k = 2 capture
+  // at tick 7, drone 2 hovers.
+  ASSERT_TRUE(Load(2, 1.0, 3, kWall).ok());
+  ASSERT_TRUE(Start(1).ok());
+  auto capture = [](v1::DriveCommand* cmd, const std::string& group,
+                    uint32_t k) {
+    v1::CaptureRequest* c = cmd->mutable_capture();
+    c->set_group_id(group);
+    for (auto [y, z] :
+         {std::pair{3.0, 1.0}, {-3.0, 1.0}, {-3.0, 4.0}, {3.0, 4.0}}) {
+      v1::Vec3* p = c->add_partition();
+      p->set_x(25);
+      p->set_y(y);
+      p->set_z(z);
+    }
+    c->set_delta_px_per_m(50);
+    c->set_k(k);
+  };
+  std::vector<v1::Observation> seen1, seen2;
+  std::thread other([&] {
+    seen2 =
+        Run(2, [](const v1::Observation&, v1::DriveCommand*) { return true; });
+  });
+  seen1 = Run(1, [&](const v1::Observation& obs, v1::DriveCommand* cmd) {
+    if (obs.tick() == 5) capture(cmd, "g1", 1);
+    if (obs.tick() == 7) capture(cmd, "g2", 2);
+    return true;
+  });
+  other.join();
+  ASSERT_EQ(seen1.size(), 21u);
+  for (const v1::Observation& obs : seen1) {
+    EXPECT_TRUE(obs.GetReflection()->GetUnknownFields(obs).empty());
+    EXPECT_EQ(obs.shutters_size(), obs.tick() == 6 ? 1 : 0) << obs.tick();
+  }
+  // The observation after the capture says the shutter fired, no more.
+  EXPECT_EQ(seen1[6].shutters(0).group_id(), "g1");
+  EXPECT_EQ(seen1[6].shutters(0).tick(), 5u);
+  EXPECT_EQ(seen1[6].command_status().code(), 0);
+  // The k = 2 capture was refused as a contract violation, not scored.
+  EXPECT_EQ(seen1[8].command_status().code(),
+            static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+  EXPECT_EQ(seen1[8].command_status().message(),
+            "capture.k must be the mission's k = 1, got 2");
+  for (const v1::Observation& obs : seen2) EXPECT_EQ(obs.shutters_size(), 0);
+
+  // The image the shutter took, from the pose of tick 5.
+  v1::DepthFrame image;
+  ASSERT_TRUE(FetchFrame(1, 5, true, &image).ok());
+  EXPECT_EQ(image.tick(), 5u);
+  EXPECT_EQ(image.drone_id(), 1u);
+  EXPECT_EQ(image.camera_pose().position().x(),
+            seen1[5].state().position().x());
+  EXPECT_EQ(image.camera_pose().position().y(),
+            seen1[5].state().position().y());
+  EXPECT_EQ(image.camera_pose().position().z(),
+            seen1[5].state().position().z());
+  EXPECT_EQ(image.camera_pose().yaw(), seen1[5].state().yaw());
+  EXPECT_EQ(image.depth_m_size(), 160 * 90);
+  // No capture at tick 6 or 0 (the tick is never "latest" for captures),
+  // and a camera-rate frame is no capture image.
+  EXPECT_EQ(FetchFrame(1, 6, true, &image).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(FetchFrame(1, 0, true, &image).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(FetchFrame(1, 10, true, &image).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+  EXPECT_TRUE(FetchFrame(1, 10, false, &image).ok());
+  EXPECT_EQ(FetchFrame(2, 5, true, &image).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+
+  // The verdict is on the admin face only.
+  {
+    grpc::ClientContext ctx;
+    v1::CaptureLog log;
+    ASSERT_TRUE(
+        admin_stub_->GetCaptureLog(&ctx, v1::CaptureLogRequest(), &log).ok());
+    ASSERT_EQ(log.groups_size(), 1);
+    EXPECT_EQ(log.groups(0).group_id(), "g1");
+    EXPECT_EQ(log.groups(0).tick(), 5u);
+  }
+
+  // Capture images do not go out on WatchFrames: camera-rate frames only
+  // (ticks 0, 10, 20 of both drones).
+  {
+    std::unique_lock<std::mutex> lock(mu);
+    ASSERT_TRUE(arrived.wait_for(lock, std::chrono::seconds(10),
+                                 [&] { return watched.size() >= 6; }));
+    for (const v1::DepthFrame& f : watched) {
+      EXPECT_EQ(f.tick() % 10, 0u) << f.tick();
+    }
+  }
+  watch_ctx.TryCancel();
+  reader.join();
+  watch->Finish();
 }
 
 }  // namespace
