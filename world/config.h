@@ -29,6 +29,9 @@ enum class MissionEnd {
   kAllObjectsCovered = 1,   // Sec. 5.1: every object covered
   kCoveredAndExplored = 2,  // Sec. 3: covered and the area explored
   kTimeLimitOnly = 3,       // only max_sim_time_s ends it
+  // Every live drone reported done (DroneCommand::done): the drones decide,
+  // the world only scores.
+  kAgentsDone = 4,
 };
 
 struct WorldConfig {

@@ -166,6 +166,8 @@ void Simulation::FailDrone(int id, const std::string& reason) {
     any_alive |= o.state.status != DroneStatus::kFailed;
   }
   if (!any_alive && !over_) Stop("all drones failed");
+  // A failed drone does not hold up the others' end.
+  if (!over_ && config_.mission_end == MissionEnd::kAgentsDone) CheckEnd();
 }
 
 void Simulation::Stop(const std::string& reason) {
@@ -342,6 +344,8 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
     if (d.state.status == DroneStatus::kFailed) continue;
     auto it = commands.find(d.state.id);
     if (it == commands.end()) continue;
+    // A report, not an action: kept whether or not the command is valid.
+    d.done = it->second.done;
     d.command_status = ValidateCommand(d.state.id, it->second);
     if (!d.command_status.ok()) continue;
     setpoints[d.state.id - 1] = it->second.setpoint;
@@ -422,6 +426,20 @@ void Simulation::CheckEnd() {
       break;
     case MissionEnd::kTimeLimitOnly:
       break;
+    case MissionEnd::kAgentsDone: {
+      // The reports are those of the commands of the last step.
+      bool all_done = tick_ > 0, any_alive = false;
+      for (const Drone& d : drones_) {
+        if (d.state.status == DroneStatus::kFailed) continue;
+        any_alive = true;
+        all_done &= d.done;
+      }
+      if (all_done && any_alive) {
+        counters_.agents_done_at_s = (tick_ - 1) * config_.tick_s;
+        Stop("every drone reported done");
+      }
+      break;
+    }
   }
   if (!over_ && sim_time_s() >= config_.max_sim_time_s - 1e-9) {
     Stop("time limit reached");

@@ -47,6 +47,9 @@ struct DroneCommand {
   // Gimbal pitch from this tick on, radians in [-pi/2, pi/2]; unset keeps
   // the current one.
   std::optional<double> camera_pitch = std::nullopt;
+  // The drone's own judgement that its part of the mission is done; the
+  // latest value counts (MissionEnd::kAgentsDone).
+  bool done = false;
 };
 
 // The drone's shutter fired: its camera took an image for a capture
@@ -79,6 +82,9 @@ struct MissionStats {
   int groups_invalid = 0;
   int64_t frames_rendered = 0;
   int64_t rays_cast = 0;
+  // Sim time of the tick whose commands had every live drone done
+  // (kAgentsDone); -1 while not, or when something else ended the mission.
+  double agents_done_at_s = -1;
   int k = 0;  // the mission's k (0 until set)
   std::vector<DroneStats> drones;
 };
@@ -126,6 +132,8 @@ class Simulation {
   const std::vector<Shutter>& shutters(int id) const {
     return drones_[id - 1].shutters;
   }
+  // Drone `id`'s latest done report.
+  bool done(int id) const { return drones_[id - 1].done; }
   // Validation outcome of drone `id`'s last command.
   const absl::Status& last_command_status(int id) const {
     return drones_[id - 1].command_status;
@@ -179,6 +187,7 @@ class Simulation {
     std::deque<std::shared_ptr<const DepthFrame>> frames;
     std::deque<std::shared_ptr<const DepthFrame>> capture_images;
     std::vector<Shutter> shutters;
+    bool done = false;
     absl::Status command_status;
   };
 

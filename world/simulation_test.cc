@@ -370,6 +370,60 @@ TEST(SimulationTest, TheMissionsKIsRequiredAndBounded) {
   EXPECT_TRUE((*sim)->ValidateCommand(1, c).ok());
 }
 
+TEST(SimulationTest, AgentsDoneEndsTheMissionWhenEveryLiveDroneSaysSo) {
+  WorldConfig config;
+  config.mission_end = MissionEnd::kAgentsDone;
+  auto sim = Make(WallScenario(), 3, config);
+  auto step = [&](bool d1, bool d2, bool d3) {
+    std::map<int, DroneCommand> c;
+    const bool done[] = {d1, d2, d3};
+    for (int id = 1; id <= 3; ++id) {
+      if (!sim->alive(id)) continue;
+      c[id] = GoTo(*sim, sim->drone(id).position_m);
+      c[id].done = done[id - 1];
+    }
+    sim->Step(c);
+  };
+  step(true, true, false);
+  step(true, true, false);
+  EXPECT_FALSE(sim->mission_over());
+  EXPECT_EQ(sim->Stats().agents_done_at_s, -1);
+  // A drone may take it back.
+  step(true, false, true);
+  EXPECT_FALSE(sim->mission_over());
+  EXPECT_TRUE(sim->done(1));
+  EXPECT_FALSE(sim->done(2));
+  step(true, true, false);
+  EXPECT_FALSE(sim->mission_over());
+  // Drone 3 fails: the two live ones are done, so it ends.
+  sim->FailDrone(3, "test");
+  EXPECT_TRUE(sim->mission_over());
+  EXPECT_EQ(sim->end_reason(), "every drone reported done");
+  EXPECT_NEAR(sim->Stats().agents_done_at_s, 3 * 0.05, 1e-12);
+  // All done in one tick ends it at that tick's time.
+  auto again = Make(WallScenario(), 2, config);
+  for (int i = 0; i < 5; ++i) {
+    std::map<int, DroneCommand> c;
+    for (int id = 1; id <= 2; ++id) {
+      c[id] = GoTo(*again, again->drone(id).position_m);
+      c[id].done = i == 4;
+    }
+    again->Step(c);
+  }
+  EXPECT_TRUE(again->mission_over());
+  EXPECT_EQ(again->tick(), 5);
+  EXPECT_NEAR(again->Stats().agents_done_at_s, 4 * 0.05, 1e-12);
+  // Done reports mean nothing under the truth-based ends.
+  auto covered = Make(WallScenario(), 1);
+  for (int i = 0; i < 3; ++i) {
+    DroneCommand c = GoTo(*covered, covered->drone(1).position_m);
+    c.done = true;
+    covered->Step({{1, c}});
+  }
+  EXPECT_FALSE(covered->mission_over());
+  EXPECT_EQ(covered->Stats().agents_done_at_s, -1);
+}
+
 TEST(SimulationTest, MissionEndsWhenObjectsAreCoveredOrTimeIsUp) {
   WorldConfig config;
   config.max_sim_time_s = 1;

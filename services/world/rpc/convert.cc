@@ -134,6 +134,9 @@ absl::Status ConfigFromProto(const v1::WorldConfig& in, WorldConfig* out) {
     case v1::MISSION_END_TIME_LIMIT_ONLY:
       out->mission_end = MissionEnd::kTimeLimitOnly;
       break;
+    case v1::MISSION_END_AGENTS_DONE:
+      out->mission_end = MissionEnd::kAgentsDone;
+      break;
     default:
       return absl::InvalidArgumentError(absl::StrCat(
           "config.mission_end is not a known value, got ", in.mission_end()));
@@ -209,6 +212,7 @@ absl::Status CommandFromProto(const v1::DriveCommand& in, DroneCommand* out) {
     }
     out->camera_pitch = pitch;
   }
+  out->done = in.done();
   out->capture.reset();
   if (in.has_capture()) {
     const v1::CaptureRequest& c = in.capture();
@@ -382,6 +386,7 @@ void StatsToProto(const Simulation& sim, double wall_time_s, bool running,
   out->set_frames_rendered(s.frames_rendered);
   out->set_rays_cast(s.rays_cast);
   out->set_wall_time_s(wall_time_s);
+  out->set_agents_done_at_s(s.agents_done_at_s);
   out->set_k(static_cast<uint32_t>(s.k));
 }
 

@@ -582,5 +582,48 @@ TEST_F(WorldServiceTest, ShutterAndCaptureImageInsteadOfAVerdict) {
   watch->Finish();
 }
 
+TEST_F(WorldServiceTest, AgentsDoneEndsTheMissionAndAFailedDroneDoesNotBlock) {
+  ASSERT_TRUE(Load(2, 60.0, 3, kWall, v1::MISSION_END_AGENTS_DONE).ok());
+  ASSERT_TRUE(Start(2).ok());
+  std::vector<v1::Observation> seen1, seen2;
+  // Drone 1 reports done from tick 5 on; drone 2 never does, but its agent
+  // goes away at tick 20.
+  std::thread other([&] {
+    seen2 = Run(2, [](const v1::Observation& obs, v1::DriveCommand*) {
+      return obs.tick() < 20;
+    });
+  });
+  seen1 = Run(1, [](const v1::Observation& obs, v1::DriveCommand* cmd) {
+    cmd->set_done(obs.tick() >= 5);
+    return true;
+  });
+  other.join();
+  ASSERT_FALSE(seen1.empty());
+  EXPECT_TRUE(seen1.back().mission_over());
+  EXPECT_EQ(seen1.back().tick(), 20u);
+  const v1::Stats stats = Stats();
+  EXPECT_TRUE(stats.mission_over());
+  EXPECT_EQ(stats.end_reason(), "every drone reported done");
+  // The reports of tick 19's commands: drone 1's done, drone 2 gone.
+  EXPECT_NEAR(stats.agents_done_at_s(), 19 * 0.05, 1e-9);
+  EXPECT_EQ(stats.k(), 2u);
+
+  // Both done: the mission ends with the tick that made it so.
+  ASSERT_TRUE(Load(2, 60.0, 3, kWall, v1::MISSION_END_AGENTS_DONE).ok());
+  ASSERT_TRUE(Start(1).ok());
+  auto done_from = [](uint64_t tick) {
+    return [tick](const v1::Observation& obs, v1::DriveCommand* cmd) {
+      cmd->set_done(obs.tick() >= tick);
+      return true;
+    };
+  };
+  std::thread late([&] { seen2 = Run(2, done_from(30)); });
+  seen1 = Run(1, done_from(10));
+  late.join();
+  EXPECT_EQ(seen1.size(), 32u);  // ticks 0..31, the last with mission_over
+  EXPECT_TRUE(seen2.back().mission_over());
+  EXPECT_NEAR(Stats().agents_done_at_s(), 30 * 0.05, 1e-9);
+}
+
 }  // namespace
 }  // namespace simcov::world::rpc
