@@ -289,6 +289,7 @@ void Simulation::StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
       d.motion.velocity_mps.setZero();
     }
     d.colliding = hit;
+    if (hit) counters_.collision_time_s += dt;
     d.in_contact =
         hit || (d.in_contact && (dist < r + kClearM || p.z() < r + kClearM));
   }
@@ -327,6 +328,8 @@ void Simulation::StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
     if (blocked[i]) {
       d.motion.position_m = before[i];
       d.motion.velocity_mps.setZero();
+      // In contact with the ground or geometry too: counted once.
+      if (!d.colliding) counters_.collision_time_s += dt;
     }
     d.state.distance_flown_m += (d.motion.position_m - before[i]).norm();
     if (d.colliding || blocked[i]) collided[i] = 1;

@@ -82,6 +82,9 @@ struct MissionStats {
   int groups_invalid = 0;
   int64_t frames_rendered = 0;
   int64_t rays_cast = 0;
+  // Time drones spent in contact with geometry or another drone, summed
+  // over drones, seconds (counted per physics sub-step).
+  double collision_time_s = 0;
   // Sim time of the tick whose commands had every live drone done
   // (kAgentsDone); -1 while not, or when something else ended the mission.
   double agents_done_at_s = -1;
@@ -170,7 +173,7 @@ class Simulation {
  private:
   // One motion-integration step of `dt` seconds for every live drone, with
   // contact against geometry and between drones; sets collided[i] for a
-  // drone in contact during the step.
+  // drone in contact during the step and adds dt to the contact time.
   void StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
                    std::vector<uint8_t>& collided);
   struct Drone {

@@ -182,6 +182,31 @@ TEST(SimulationTest, CollisionsAndSeparationAreCounted) {
   EXPECT_EQ(st.separation_violations, separation_before + 1);
   EXPECT_GT(st.separation_violation_ticks, 10);
   EXPECT_EQ(st.drone_collisions, 0);
+  // Drone 1 reached the wall (24.5 m at <= 5 m/s) within about 6 s of the
+  // 15 s it pushed, then held: contact time is that push, nothing after.
+  EXPECT_GT(st.collision_time_s, 8);
+  EXPECT_LT(st.collision_time_s, 10.5);
+}
+
+TEST(SimulationTest, ContactTimeCountsDroneContactsPerDrone) {
+  auto sim = Make(WallScenario(), 2);
+  // The two spawn 4 m apart on the x axis and fly into each other.
+  const geo::Vec3 p1 = sim->drone(1).position_m, p2 = sim->drone(2).position_m;
+  ASSERT_NEAR((p2 - p1).norm(), 4, 1e-9);
+  const geo::Vec3 towards = (p2 - p1).normalized();
+  for (int i = 0; i < 40; ++i) {  // 2 s
+    sim->Step(
+        {{1, DroneCommand{sim->tick(), Setpoint::Velocity(towards * 2, 0),
+                          std::nullopt}},
+         {2, DroneCommand{sim->tick(), Setpoint::Velocity(-towards * 2, 0),
+                          std::nullopt}}});
+  }
+  const MissionStats st = sim->Stats();
+  EXPECT_EQ(st.drone_collisions, 1);
+  // Both in contact for the same time: summed over drones.
+  EXPECT_GT(st.collision_time_s, 2 * 0.5);
+  EXPECT_LE(st.collision_time_s, 2 * 2.0 + 1e-9);
+  EXPECT_NEAR(std::fmod(st.collision_time_s, 2 * 0.05), 0, 1e-9);
 }
 
 TEST(SimulationTest, LongTicksAreIntegratedInPhysicsSubsteps) {

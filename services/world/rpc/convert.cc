@@ -386,6 +386,7 @@ void StatsToProto(const Simulation& sim, double wall_time_s, bool running,
   out->set_frames_rendered(s.frames_rendered);
   out->set_rays_cast(s.rays_cast);
   out->set_wall_time_s(wall_time_s);
+  out->set_collision_time_s(s.collision_time_s);
   out->set_agents_done_at_s(s.agents_done_at_s);
   out->set_k(static_cast<uint32_t>(s.k));
 }

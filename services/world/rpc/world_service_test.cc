@@ -623,6 +623,7 @@ TEST_F(WorldServiceTest, AgentsDoneEndsTheMissionAndAFailedDroneDoesNotBlock) {
   EXPECT_EQ(seen1.size(), 32u);  // ticks 0..31, the last with mission_over
   EXPECT_TRUE(seen2.back().mission_over());
   EXPECT_NEAR(Stats().agents_done_at_s(), 30 * 0.05, 1e-9);
+  EXPECT_EQ(Stats().collision_time_s(), 0);
 }
 
 }  // namespace
