@@ -74,6 +74,7 @@ absl::Status WorldConfig::Validate() const {
         NonNegative("delta_tolerance", delta_tolerance),
         NonNegative("distance_tolerance_m", distance_tolerance_m),
         NonNegative("occlusion_tolerance_m", occlusion_tolerance_m),
+        Positive("surface_tolerance_m", surface_tolerance_m),
         Positive("max_sim_time_s", max_sim_time_s),
         NonNegative("spawn_altitude_m", spawn_altitude_m),
         Positive("spawn_spacing_m", spawn_spacing_m),

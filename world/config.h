@@ -34,6 +34,16 @@ enum class MissionEnd {
   kAgentsDone = 4,
 };
 
+// Which pixel density a covered point must reach against the planned delta.
+enum class DeltaCheck {
+  // f / z, z the depth along the optical axis: the quantity the plan's
+  // delta is (Eq. 1-2, delta = f / y_hat); what the drones can fly to.
+  kPlanarDepth = 1,
+  // The density on the true surface, incidence included (TrueDensityPxPerM):
+  // stricter than the plan wherever the surface is not fronto-parallel.
+  kSurfaceDensity = 2,
+};
+
 struct WorldConfig {
   double tick_s = 0.05;  // simulated seconds per tick
   // Longest motion-integration step, seconds: a tick longer than this is
@@ -61,6 +71,10 @@ struct WorldConfig {
   double spawn_altitude_m = 2;           // start height above the station, m
   double spawn_spacing_m = 4;            // start grid spacing, metres
   double camera_pitch = 0;               // frontal camera pitch, radians
+  // A capture counts a true surface point only within this distance of the
+  // surface its partition stands for, metres.
+  double surface_tolerance_m = 1;
+  DeltaCheck delta_check = DeltaCheck::kPlanarDepth;  // per covered point
   // Full-resolution camera (Sec. 5.1): f = 1662.8 px, 1920 x 1080 px.
   double camera_focal_px = 1662.8;  // pixels
   double camera_width_px = 1920;    // pixels

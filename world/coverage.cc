@@ -25,6 +25,7 @@ CoverageMap::CoverageMap(const SceneModel& scene, double cell_size_m)
       g.dv = shape.height_m / g.nv;
       g.area_m2 = len * shape.height_m;
       g.covered.assign(static_cast<size_t>(g.nu) * g.nv, 0);
+      g.delta_px_per_m.assign(g.covered.size(), 0.f);
       g.inside.assign(g.covered.size(), 1);
       g.valid_cells = g.nu * g.nv;
       surfaces_.push_back(std::move(g));
@@ -46,6 +47,7 @@ CoverageMap::CoverageMap(const SceneModel& scene, double cell_size_m)
     roof.dv = (hi.y() - lo.y()) / roof.nv;
     roof.area_m2 = std::abs(geo::SignedArea(shape.footprint));
     roof.covered.assign(static_cast<size_t>(roof.nu) * roof.nv, 0);
+    roof.delta_px_per_m.assign(roof.covered.size(), 0.f);
     roof.inside.assign(roof.covered.size(), 0);
     for (int j = 0; j < roof.nv; ++j) {
       for (int i = 0; i < roof.nu; ++i) {
@@ -62,8 +64,8 @@ CoverageMap::CoverageMap(const SceneModel& scene, double cell_size_m)
   }
 }
 
-bool CoverageMap::Locate(const RayHit& hit, const geo::Vec3& point, int* grid,
-                         int* cell) const {
+bool CoverageMap::Locate(const RayHit& hit, const geo::Vec3& point,
+                         CellRef* out) const {
   if (hit.shape < 0 || hit.shape >= scene_->object_count()) return false;
   const Shape& shape = scene_->shapes()[hit.shape];
   const geo::Vec2 q = point.head<2>() - shape.OffsetAt(point.z());
@@ -77,8 +79,7 @@ bool CoverageMap::Locate(const RayHit& hit, const geo::Vec3& point, int* grid,
                    0, g.nv - 1);
     const int c = j * g.nu + i;
     if (!g.inside[c]) return false;
-    *grid = roof_of_[hit.shape];
-    *cell = c;
+    *out = {roof_of_[hit.shape], c};
     return true;
   }
   if (hit.wall < 0) return false;
@@ -89,25 +90,51 @@ bool CoverageMap::Locate(const RayHit& hit, const geo::Vec3& point, int* grid,
   const int i = std::clamp(static_cast<int>(std::floor(u / g.du)), 0, g.nu - 1);
   const int j =
       std::clamp(static_cast<int>(std::floor(point.z() / g.dv)), 0, g.nv - 1);
-  *grid = gi;
-  *cell = j * g.nu + i;
+  *out = {gi, j * g.nu + i};
   return true;
 }
 
-double CoverageMap::Mark(const RayHit& hit, const geo::Vec3& point) {
-  int grid = 0, cell = 0;
-  if (!Locate(hit, point, &grid, &cell)) return 0;
-  SurfaceGrid& g = surfaces_[grid];
-  if (g.covered[cell]) return 0;
-  g.covered[cell] = 1;
+double CoverageMap::Mark(const CellRef& cell, double delta_px_per_m) {
+  SurfaceGrid& g = surfaces_[cell.grid];
+  float& d = g.delta_px_per_m[cell.cell];
+  d = std::max(d, static_cast<float>(delta_px_per_m));
+  if (g.covered[cell.cell]) return 0;
+  g.covered[cell.cell] = 1;
   ++g.covered_cells;
-  return g.area_m2 / g.valid_cells;
+  return g.CellAreaM2();
+}
+
+double CoverageMap::Mark(const RayHit& hit, const geo::Vec3& point,
+                         double delta_px_per_m) {
+  CellRef cell;
+  if (!Locate(hit, point, &cell)) return 0;
+  return Mark(cell, delta_px_per_m);
 }
 
 bool CoverageMap::IsCovered(const RayHit& hit, const geo::Vec3& point) const {
-  int grid = 0, cell = 0;
-  if (!Locate(hit, point, &grid, &cell)) return false;
-  return surfaces_[grid].covered[cell] != 0;
+  CellRef cell;
+  if (!Locate(hit, point, &cell)) return false;
+  return surfaces_[cell.grid].covered[cell.cell] != 0;
+}
+
+double CoverageMap::CoveredAreaM2() const {
+  double sum = 0;
+  for (const SurfaceGrid& g : surfaces_)
+    sum += g.covered_cells * g.CellAreaM2();
+  return sum;
+}
+
+double CoverageMap::MeanDeltaPxPerM() const {
+  double area = 0, weighted = 0;
+  for (const SurfaceGrid& g : surfaces_) {
+    const double a = g.CellAreaM2();
+    for (size_t c = 0; c < g.covered.size(); ++c) {
+      if (!g.covered[c]) continue;
+      area += a;
+      weighted += a * g.delta_px_per_m[c];
+    }
+  }
+  return area > 0 ? weighted / area : 0;
 }
 
 double CoverageMap::ObjectFraction(int shape) const {

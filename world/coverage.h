@@ -1,7 +1,7 @@
 // Ground-truth coverage: a grid of cells (edge <= 0.5 m) on every wall and
-// roof of every object of interest, and an explored-area grid of the
-// ground. Cells live in each shape's rest frame, so a swaying wall keeps
-// its cells.
+// roof of every object of interest, each covered cell with the resolution
+// it was covered at, and an explored-area grid of the ground. Cells live in
+// each shape's rest frame, so a swaying wall keeps its cells.
 #ifndef SIMCOV_WORLD_COVERAGE_H_
 #define SIMCOV_WORLD_COVERAGE_H_
 
@@ -24,11 +24,25 @@ struct SurfaceGrid {
   geo::Vec2 origin = geo::Vec2::Zero();  // roof: lower-left corner of bbox
   std::vector<uint8_t> inside;  // roof cells whose centre is in the footprint
   std::vector<uint8_t> covered;
+  // Per covered cell: the best capture group's lowest pixel density over
+  // its cameras on this cell, px/m (0 while uncovered).
+  std::vector<float> delta_px_per_m;
   int valid_cells = 0;
   int covered_cells = 0;
 
   double CoveredFraction() const {
     return valid_cells ? static_cast<double>(covered_cells) / valid_cells : 0;
+  }
+  double CellAreaM2() const { return valid_cells ? area_m2 / valid_cells : 0; }
+};
+
+// One cell of one surface grid.
+struct CellRef {
+  int grid = -1;  // index into CoverageMap::surfaces()
+  int cell = -1;  // row-major index in that grid
+
+  bool operator<(const CellRef& o) const {
+    return grid != o.grid ? grid < o.grid : cell < o.cell;
   }
 };
 
@@ -36,11 +50,20 @@ class CoverageMap {
  public:
   CoverageMap(const SceneModel& scene, double cell_size_m);
 
-  // Marks the cell under `point` of the surface `hit` names (a wall or roof
-  // of an object of interest). Returns the area newly covered, m^2.
-  double Mark(const RayHit& hit, const geo::Vec3& point);
+  // The cell under `point` of the surface `hit` names (a wall or roof of an
+  // object of interest); false when there is none.
+  bool Locate(const RayHit& hit, const geo::Vec3& point, CellRef* cell) const;
+  // Marks `cell` covered at resolution `delta_px_per_m` (the cell keeps the
+  // highest it was covered at). Returns the area newly covered, m^2.
+  // REQUIRES: `cell` came from Locate.
+  double Mark(const CellRef& cell, double delta_px_per_m);
+  // Locate, then Mark; 0 when `hit` names no cell.
+  double Mark(const RayHit& hit, const geo::Vec3& point, double delta_px_per_m);
   // True when the cell under `point` of the surface of `hit` is covered.
   bool IsCovered(const RayHit& hit, const geo::Vec3& point) const;
+  double CellAreaM2(const CellRef& cell) const {
+    return surfaces_[cell.grid].CellAreaM2();
+  }
 
   const std::vector<SurfaceGrid>& surfaces() const { return surfaces_; }
   // Area-weighted covered fraction of object `shape` (walls and roof).
@@ -48,12 +71,13 @@ class CoverageMap {
   double WallsFraction() const;
   double RoofsFraction() const;
   double OverallFraction() const;
+  // Covered area of every wall and roof, m^2.
+  double CoveredAreaM2() const;
+  // Area-weighted mean over the covered cells of the resolution each was
+  // covered at, px/m; 0 when nothing is covered.
+  double MeanDeltaPxPerM() const;
 
  private:
-  // Grid and cell index for a hit, or false.
-  bool Locate(const RayHit& hit, const geo::Vec3& point, int* grid,
-              int* cell) const;
-
   const SceneModel* scene_;
   std::vector<SurfaceGrid> surfaces_;
   std::vector<int> roof_of_;        // per shape: surface index of its roof

@@ -371,7 +371,7 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
       RenderCaptureImage(d, mem.pose, bodies);
       d.shutters.push_back({id, tick_});
     }
-    GroupResult r = validator_->Evaluate(members, tick_);
+    GroupResult r = validator_->Evaluate(members, k_, bodies, tick_);
     if (r.object_index >= 0 && r.object_index < scene_->object_count()) {
       r.object_id = scene_->shapes()[r.object_index].id;
     }
@@ -380,6 +380,8 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
       completed_groups_.insert(id);
     } else {
       ++counters_.groups_invalid;
+      spdlog::debug("capture group '{}' at tick {}: {}: {}", id, tick_,
+                    CaptureOutcomeName(r.outcome), r.reason);
     }
     log_.push_back(std::move(r));
   }

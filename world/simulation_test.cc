@@ -101,6 +101,8 @@ TEST(SimulationTest, CapturesOfOneGroupMustShareATick) {
   EXPECT_GT(sim->coverage().ObjectFraction(0), 0);
   EXPECT_EQ(valid.object_id, sim->scene().shapes()[0].id);
   EXPECT_EQ(valid.partition[2], Request().partition[2]);
+  EXPECT_EQ(valid.planned_delta_px_per_m, 160);
+  EXPECT_NEAR(valid.achieved_delta_px_per_m, 1662.8 / 10, 0.5);
   EXPECT_EQ(sim->Stats().groups_valid, 1);
   EXPECT_EQ(sim->Stats().groups_invalid, 2);
   // A completed group id cannot be used again.

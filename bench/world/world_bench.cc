@@ -1,6 +1,7 @@
 // Cost of the world's hot paths in scenario B: rays per second, one depth
 // frame at the default resolution, and lockstep ticks per second with 8 and
-// 64 scripted drones, with and without depth frames.
+// 64 scripted drones, with and without depth frames; and the scoring of one
+// capture group on the true surfaces.
 #include <benchmark/benchmark.h>
 #include <spdlog/spdlog.h>
 
@@ -8,6 +9,8 @@
 #include <cstdlib>
 #include <random>
 
+#include "absl/strings/str_format.h"
+#include "world/capture.h"
 #include "world/depth_camera.h"
 #include "world/ray_caster.h"
 #include "world/scenario.h"
@@ -119,6 +122,53 @@ BENCHMARK(BM_Ticks)
     ->Args({64, 0})
     ->ArgNames({"drones", "frames"})
     ->Unit(benchmark::kMicrosecond);
+
+// Scoring one k = 2 group on a wall at distance d, partitions sized as the
+// constellation service plans them (L_P = d tan 30 deg, H_P = h d /
+// (1.5 f)): every sample's lead ray, the other camera's view of each true
+// point, and the two 96 x 54 overlap grids.
+void BM_CaptureGroup(benchmark::State& state) {
+  const double d = static_cast<double>(state.range(0));
+  ScenarioSpec spec;
+  spec.source = "bench";
+  ObjectSpec box;
+  box.id = "box";
+  box.footprint = geo::BoxFootprint({30, 0}, {10, 120}, 0);
+  box.height_m = 60;
+  spec.objects.push_back(box);
+  SceneModel scene(spec);
+  RayCaster caster(&scene);
+  WorldConfig config;
+  CoverageMap coverage(scene, config.cell_size_m);
+  CaptureValidator validator(&caster, &coverage, config);
+  const double lp = d * std::tan(M_PI / 6), hp = 1080 * d / (1.5 * 1662.8);
+  CaptureRequest r;
+  r.group_id = "g";
+  r.k = 2;
+  r.delta_px_per_m = 1662.8 / d;
+  const double z = 30;
+  r.partition = {
+      geo::Vec3(25, lp / 2, z - hp / 2), geo::Vec3(25, -lp / 2, z - hp / 2),
+      geo::Vec3(25, -lp / 2, z + hp / 2), geo::Vec3(25, lp / 2, z + hp / 2)};
+  const double b = 0.4 * lp;
+  const std::vector<CaptureMember> members = {
+      {1, CameraPose{{25 - d, -b / 2, z}, 0, 0}, r},
+      {2, CameraPose{{25 - d, b / 2, z}, 0, 0}, r}};
+  const std::vector<Sphere> bodies = {{members[0].pose.position, 0.5, 1},
+                                      {members[1].pose.position, 0.5, 2}};
+  int64_t tick = 0;
+  for (auto _ : state) {
+    const GroupResult g = validator.Evaluate(members, 2, bodies, ++tick);
+    if (g.outcome != CaptureOutcome::kValid) {
+      state.SkipWithError(g.reason.c_str());
+      break;
+    }
+    benchmark::DoNotOptimize(g.covered_m2);
+  }
+  state.SetLabel(
+      absl::StrFormat("k = 2 at %.0f m, %.0f x %.0f m partition", d, lp, hp));
+}
+BENCHMARK(BM_CaptureGroup)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace simcov::world

@@ -53,3 +53,10 @@ add_test(NAME demo_stores_its_mission
                  ${CMAKE_BINARY_DIR})
 set_tests_properties(demo_stores_its_mission PROPERTIES LABELS postgres
                                                         TIMEOUT 600)
+
+# Exact constellation plans of the paper's scenarios, captured from their
+# viewpoints and scored on the true surfaces, still cover the objects.
+simcov_add_test(true_scoring_test SOURCES true_scoring_test.cc
+                LIBS simcov::world simcov::constellation_core)
+target_compile_definitions(true_scoring_test
+                           PRIVATE SIMCOV_SOURCE_DIR="${SIMCOV_SOURCE_DIR}")

@@ -95,6 +95,8 @@ absl::Status ConfigFromProto(const v1::WorldConfig& in, WorldConfig* out) {
         Take("spawn_altitude_m", in.spawn_altitude_m(), &out->spawn_altitude_m),
         Take("spawn_spacing_m", in.spawn_spacing_m(), &out->spawn_spacing_m),
         Take("camera_pitch", in.camera_pitch(), &out->camera_pitch),
+        Take("surface_tolerance_m", in.surface_tolerance_m(),
+             &out->surface_tolerance_m),
         Take("limits.max_speed_mps", in.limits().max_speed_mps(),
              &out->limits.max_speed_mps),
         Take("limits.max_vertical_speed_mps",
@@ -174,6 +176,7 @@ void ConfigToProto(const WorldConfig& c, v1::WorldConfig* out) {
   out->set_spawn_altitude_m(c.spawn_altitude_m);
   out->set_spawn_spacing_m(c.spawn_spacing_m);
   out->set_camera_pitch(c.camera_pitch);
+  out->set_surface_tolerance_m(c.surface_tolerance_m);
 }
 
 absl::Status CommandFromProto(const v1::DriveCommand& in, DroneCommand* out) {
@@ -230,6 +233,15 @@ absl::Status CommandFromProto(const v1::DriveCommand& in, DroneCommand* out) {
         return s;
       }
     }
+    if (c.has_corner_vertex()) {
+      geo::Vec3 vertex;
+      if (absl::Status s =
+              TakeVec("capture.corner_vertex", c.corner_vertex(), &vertex);
+          !s.ok()) {
+        return s;
+      }
+      req.corner_vertex = vertex;
+    }
     req.delta_px_per_m = c.delta_px_per_m();
     if (c.k() > 1000) {
       return absl::InvalidArgumentError(
@@ -264,6 +276,7 @@ void GroupResultToProto(const GroupResult& r, v1::CaptureResult* out) {
   for (int id : r.drone_ids) out->add_drone_ids(id);
   for (const geo::Vec3& c : r.partition) Vec3ToProto(c, out->add_partition());
   out->set_object_id(r.object_id);
+  out->set_planned_delta_px_per_m(r.planned_delta_px_per_m);
 }
 
 void ObservationToProto(const ObservationView& in, v1::Observation* out) {
@@ -357,6 +370,8 @@ void CoverageToProto(const Simulation& sim, v1::Coverage* out) {
   out->set_roofs_fraction(cov.RoofsFraction());
   out->set_overall_fraction(cov.OverallFraction());
   out->set_explored_fraction(sim.ExploredFraction());
+  out->set_mean_delta_px_per_m(cov.MeanDeltaPxPerM());
+  out->set_covered_area_m2(cov.CoveredAreaM2());
 }
 
 void StatsToProto(const Simulation& sim, double wall_time_s, bool running,

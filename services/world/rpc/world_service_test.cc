@@ -565,6 +565,7 @@ TEST_F(WorldServiceTest, ShutterAndCaptureImageInsteadOfAVerdict) {
     ASSERT_EQ(log.groups_size(), 1);
     EXPECT_EQ(log.groups(0).group_id(), "g1");
     EXPECT_EQ(log.groups(0).tick(), 5u);
+    EXPECT_EQ(log.groups(0).planned_delta_px_per_m(), 50);
   }
 
   // Capture images do not go out on WatchFrames: camera-rate frames only
