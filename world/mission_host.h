@@ -21,7 +21,9 @@
 
 namespace simcov::world {
 
-// What a drone gets at a tick: its own state and sensor news only.
+// What a drone gets at a tick: its own state and sensor news only, never a
+// judgement derived from the truth (no capture verdict, no reason the
+// mission ended).
 struct ObservationView {
   int64_t tick = 0;
   double sim_time_s = 0;
@@ -29,8 +31,8 @@ struct ObservationView {
   int drone_count = 0;
   DroneState state;
   bool frame_ready = false;
-  std::vector<GroupResult> capture_results;  // of the previous command
-  absl::Status command_status;               // of the previous command
+  std::vector<Shutter> shutters;  // fired by the previous command
+  absl::Status command_status;    // of the previous command
   bool mission_over = false;
   DroneLimits limits;
 };
@@ -42,9 +44,10 @@ class MissionHost {
   // Replaces the mission. FAILED_PRECONDITION while one is running.
   absl::Status Load(const ScenarioSpec& scenario, int drone_count,
                     uint64_t seed, const WorldConfig& config);
-  // Starts the clock; ticks run once every drone has joined.
+  // Starts the clock with the mission's k (views per capture group,
+  // 1 <= k <= m); ticks run once every drone has joined.
   // realtime_factor: 0 = as fast as possible, 1 = real time.
-  absl::Status Start(double realtime_factor);
+  absl::Status Start(double realtime_factor, int k);
   // Ends the running mission (agents get mission_over).
   absl::Status Stop();
   // Wakes every waiting thread and refuses new work (server shutdown).

@@ -99,6 +99,23 @@ std::shared_ptr<const DepthFrame> Simulation::Frame(int id,
   return nullptr;
 }
 
+std::shared_ptr<const DepthFrame> Simulation::CaptureImage(int id,
+                                                           int64_t tick) const {
+  for (const auto& f : drones_[id - 1].capture_images) {
+    if (f->tick == tick) return f;
+  }
+  return nullptr;
+}
+
+absl::Status Simulation::SetMissionK(int k) {
+  if (k < 1 || k > drone_count()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("k must be in [1, ", drone_count(), "], got ", k));
+  }
+  k_ = k;
+  return absl::OkStatus();
+}
+
 absl::Status Simulation::ValidateCommand(int id,
                                          const DroneCommand& command) const {
   if (command.tick != tick_) {
@@ -115,6 +132,16 @@ absl::Status Simulation::ValidateCommand(int id,
             ValidateCaptureRequest(*command.capture, drone_count());
         !s.ok()) {
       return s;
+    }
+    // A contract check, not a verdict: the mission's k is public.
+    if (k_ < 1) {
+      return absl::FailedPreconditionError(
+          "capture: the mission's k is not set (WorldAdmin.Start sets it)");
+    }
+    if (command.capture->k != k_) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("capture.k must be the mission's k = ", k_, ", got ",
+                       command.capture->k));
     }
     if (completed_groups_.count(command.capture->group_id)) {
       return absl::FailedPreconditionError(
@@ -139,6 +166,8 @@ void Simulation::FailDrone(int id, const std::string& reason) {
     any_alive |= o.state.status != DroneStatus::kFailed;
   }
   if (!any_alive && !over_) Stop("all drones failed");
+  // A failed drone does not hold up the others' end.
+  if (!over_ && config_.mission_end == MissionEnd::kAgentsDone) CheckEnd();
 }
 
 void Simulation::Stop(const std::string& reason) {
@@ -157,14 +186,43 @@ void Simulation::ApplyEvents() {
   if (scene_->Update(sim_time_s())) collision_->Sync();
 }
 
-void Simulation::RenderFrames() {
-  for (Drone& d : drones_) d.frame_ready = false;
-  if (tick_ % config_.FrameIntervalTicks() != 0) return;
+std::vector<Sphere> Simulation::Bodies() const {
   std::vector<Sphere> all;
   for (const Drone& d : drones_) {
     if (d.state.status == DroneStatus::kFailed) continue;
     all.push_back({d.state.position_m, config_.limits.radius_m, d.state.id});
   }
+  return all;
+}
+
+void Simulation::RenderCaptureImage(Drone& d, const CameraPose& pose,
+                                    const std::vector<Sphere>& bodies) {
+  std::vector<Sphere> others;
+  for (const Sphere& s : bodies) {
+    if (s.drone_id != d.state.id) others.push_back(s);
+  }
+  auto image = std::make_shared<DepthFrame>();
+  image->drone_id = d.state.id;
+  image->tick = tick_;
+  image->sim_time_s = sim_time_s();
+  // A noise stream of its own: the capture is another exposure than the
+  // camera-rate frame of the same tick.
+  camera_->Render(pose, others,
+                  MixSeed(MixSeed(seed_, 0x5348555454455253ull),
+                          static_cast<uint64_t>(tick_) * 1024 +
+                              static_cast<uint64_t>(d.state.id)),
+                  image.get());
+  counters_.rays_cast += static_cast<int64_t>(image->width) * image->height;
+  d.capture_images.push_back(std::move(image));
+  while (static_cast<int>(d.capture_images.size()) > config_.frames_kept) {
+    d.capture_images.pop_front();
+  }
+}
+
+void Simulation::RenderFrames() {
+  for (Drone& d : drones_) d.frame_ready = false;
+  if (tick_ % config_.FrameIntervalTicks() != 0) return;
+  const std::vector<Sphere> all = Bodies();
   const double now = sim_time_s();
   const int objects = scene_->object_count();
   std::vector<Sphere> others;
@@ -231,6 +289,7 @@ void Simulation::StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
       d.motion.velocity_mps.setZero();
     }
     d.colliding = hit;
+    if (hit) counters_.collision_time_s += dt;
     d.in_contact =
         hit || (d.in_contact && (dist < r + kClearM || p.z() < r + kClearM));
   }
@@ -269,6 +328,8 @@ void Simulation::StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
     if (blocked[i]) {
       d.motion.position_m = before[i];
       d.motion.velocity_mps.setZero();
+      // In contact with the ground or geometry too: counted once.
+      if (!d.colliding) counters_.collision_time_s += dt;
     }
     d.state.distance_flown_m += (d.motion.position_m - before[i]).norm();
     if (d.colliding || blocked[i]) collided[i] = 1;
@@ -281,11 +342,13 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
   std::vector<Setpoint> setpoints(m);
   std::map<std::string, std::vector<CaptureMember>> groups;
   for (Drone& d : drones_) {
-    d.last_results.clear();
+    d.shutters.clear();
     d.command_status = absl::OkStatus();
     if (d.state.status == DroneStatus::kFailed) continue;
     auto it = commands.find(d.state.id);
     if (it == commands.end()) continue;
+    // A report, not an action: kept whether or not the command is valid.
+    d.done = it->second.done;
     d.command_status = ValidateCommand(d.state.id, it->second);
     if (!d.command_status.ok()) continue;
     setpoints[d.state.id - 1] = it->second.setpoint;
@@ -298,9 +361,17 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
            *it->second.capture});
     }
   }
-  // Captures of tick t are checked with the poses of tick t.
+  // Captures of tick t are taken and scored with the poses of tick t: the
+  // shutter fires for every accepted capture, whatever its group's score.
+  const std::vector<Sphere> bodies =
+      groups.empty() ? std::vector<Sphere>{} : Bodies();
   for (auto& [id, members] : groups) {
-    GroupResult r = validator_->Evaluate(members, tick_);
+    for (const CaptureMember& mem : members) {
+      Drone& d = drones_[mem.drone_id - 1];
+      RenderCaptureImage(d, mem.pose, bodies);
+      d.shutters.push_back({id, tick_});
+    }
+    GroupResult r = validator_->Evaluate(members, k_, bodies, tick_);
     if (r.object_index >= 0 && r.object_index < scene_->object_count()) {
       r.object_id = scene_->shapes()[r.object_index].id;
     }
@@ -309,9 +380,8 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
       completed_groups_.insert(id);
     } else {
       ++counters_.groups_invalid;
-    }
-    for (const CaptureMember& mem : members) {
-      drones_[mem.drone_id - 1].last_results.push_back(r);
+      spdlog::debug("capture group '{}' at tick {}: {}: {}", id, tick_,
+                    CaptureOutcomeName(r.outcome), r.reason);
     }
     log_.push_back(std::move(r));
   }
@@ -361,6 +431,20 @@ void Simulation::CheckEnd() {
       break;
     case MissionEnd::kTimeLimitOnly:
       break;
+    case MissionEnd::kAgentsDone: {
+      // The reports are those of the commands of the last step.
+      bool all_done = tick_ > 0, any_alive = false;
+      for (const Drone& d : drones_) {
+        if (d.state.status == DroneStatus::kFailed) continue;
+        any_alive = true;
+        all_done &= d.done;
+      }
+      if (all_done && any_alive) {
+        counters_.agents_done_at_s = (tick_ - 1) * config_.tick_s;
+        Stop("every drone reported done");
+      }
+      break;
+    }
   }
   if (!over_ && sim_time_s() >= config_.max_sim_time_s - 1e-9) {
     Stop("time limit reached");
@@ -373,6 +457,7 @@ MissionStats Simulation::Stats() const {
   s.sim_time_s = sim_time_s();
   s.mission_over = over_;
   s.end_reason = end_reason_;
+  s.k = k_;
   for (const Drone& d : drones_) {
     s.drones.push_back({d.state.id, d.state.distance_flown_m, d.collisions,
                         d.captures, d.state.status, d.failed_at_s});

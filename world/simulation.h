@@ -47,6 +47,16 @@ struct DroneCommand {
   // Gimbal pitch from this tick on, radians in [-pi/2, pi/2]; unset keeps
   // the current one.
   std::optional<double> camera_pitch = std::nullopt;
+  // The drone's own judgement that its part of the mission is done; the
+  // latest value counts (MissionEnd::kAgentsDone).
+  bool done = false;
+};
+
+// The drone's shutter fired: its camera took an image for a capture
+// request. What the drone may learn of its capture, nothing more.
+struct Shutter {
+  std::string group_id;
+  int64_t tick = 0;  // tick the image was taken at
 };
 
 struct DroneStats {
@@ -72,6 +82,13 @@ struct MissionStats {
   int groups_invalid = 0;
   int64_t frames_rendered = 0;
   int64_t rays_cast = 0;
+  // Time drones spent in contact with geometry or another drone, summed
+  // over drones, seconds (counted per physics sub-step).
+  double collision_time_s = 0;
+  // Sim time of the tick whose commands had every live drone done
+  // (kAgentsDone); -1 while not, or when something else ended the mission.
+  double agents_done_at_s = -1;
+  int k = 0;  // the mission's k (0 until set)
   std::vector<DroneStats> drones;
 };
 
@@ -110,20 +127,33 @@ class Simulation {
   bool frame_ready(int id) const { return drones_[id - 1].frame_ready; }
   // Frame of drone `id` rendered at `tick` (< 0: the latest), or null.
   std::shared_ptr<const DepthFrame> Frame(int id, int64_t tick) const;
-  // Results of the groups drone `id` took part in during the last Step.
-  const std::vector<GroupResult>& last_results(int id) const {
-    return drones_[id - 1].last_results;
+  // The image drone `id`'s shutter took at `tick` for a capture, or null
+  // (the last frames_kept are kept, apart from the camera-rate frames).
+  std::shared_ptr<const DepthFrame> CaptureImage(int id, int64_t tick) const;
+  // Shutters of drone `id` fired by the commands of the last Step (the
+  // captures it submitted that passed validation).
+  const std::vector<Shutter>& shutters(int id) const {
+    return drones_[id - 1].shutters;
   }
+  // Drone `id`'s latest done report.
+  bool done(int id) const { return drones_[id - 1].done; }
   // Validation outcome of drone `id`'s last command.
   const absl::Status& last_command_status(int id) const {
     return drones_[id - 1].command_status;
   }
-  // Every group evaluated so far, in order.
+  // Every group evaluated so far, in order (the admin face's; never a
+  // drone's).
   const std::vector<GroupResult>& capture_log() const { return log_; }
 
+  // Sets the mission's k, views per capture group (WorldAdmin.Start).
+  // INVALID_ARGUMENT unless 1 <= k <= drone_count().
+  absl::Status SetMissionK(int k);
+  int mission_k() const { return k_; }
+
   // Checks a command of drone `id` for the current tick. Errors name the
-  // field: INVALID_ARGUMENT (NaN, limits, wrong tick, bad partition) or
-  // FAILED_PRECONDITION (a group id already completed).
+  // field: INVALID_ARGUMENT (NaN, limits, wrong tick, bad partition,
+  // capture.k other than the mission's) or FAILED_PRECONDITION (a group id
+  // already completed, a capture before the mission's k is set).
   absl::Status ValidateCommand(int id, const DroneCommand& command) const;
 
   // Runs the current tick with `commands` (by drone id; missing or invalid
@@ -143,7 +173,7 @@ class Simulation {
  private:
   // One motion-integration step of `dt` seconds for every live drone, with
   // contact against geometry and between drones; sets collided[i] for a
-  // drone in contact during the step.
+  // drone in contact during the step and adds dt to the contact time.
   void StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
                    std::vector<uint8_t>& collided);
   struct Drone {
@@ -158,14 +188,21 @@ class Simulation {
     bool frame_ready = false;
     double camera_pitch = 0;  // gimbal pitch, radians
     std::deque<std::shared_ptr<const DepthFrame>> frames;
-    std::vector<GroupResult> last_results;
+    std::deque<std::shared_ptr<const DepthFrame>> capture_images;
+    std::vector<Shutter> shutters;
+    bool done = false;
     absl::Status command_status;
   };
 
   Simulation(const ScenarioSpec& scenario, uint64_t seed,
              const WorldConfig& config);
   void ApplyEvents();
+  // Bodies of every live drone at their current positions.
+  std::vector<Sphere> Bodies() const;
   void RenderFrames();
+  // The capture image of drone `d` at the current tick, from `pose`.
+  void RenderCaptureImage(Drone& d, const CameraPose& pose,
+                          const std::vector<Sphere>& bodies);
   void CheckEnd();
 
   ScenarioSpec scenario_;
@@ -186,6 +223,7 @@ class Simulation {
   std::vector<GroupResult> log_;
   size_t next_event_ = 0;
   int64_t tick_ = 0;
+  int k_ = 0;  // the mission's k, 0 until SetMissionK
   bool over_ = false;
   std::string end_reason_;
   MissionStats counters_;

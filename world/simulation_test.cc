@@ -18,12 +18,24 @@ ScenarioSpec WallScenario() {
   return s;
 }
 
+// A mission of m drones with k = min(2, m).
 std::unique_ptr<Simulation> Make(const ScenarioSpec& s, int m,
                                  WorldConfig config = {}) {
   absl::StatusOr<std::unique_ptr<Simulation>> sim =
       Simulation::Create(s, m, 7, config);
   EXPECT_TRUE(sim.ok()) << sim.status();
-  return sim.ok() ? *std::move(sim) : nullptr;
+  if (!sim.ok()) return nullptr;
+  EXPECT_TRUE((*sim)->SetMissionK(std::min(2, m)).ok());
+  return *std::move(sim);
+}
+
+// The groups scored in the last Step.
+std::vector<GroupResult> LastGroups(const Simulation& sim) {
+  std::vector<GroupResult> out;
+  for (const GroupResult& r : sim.capture_log()) {
+    if (r.tick == sim.tick() - 1) out.push_back(r);
+  }
+  return out;
 }
 
 DroneCommand GoTo(const Simulation& sim, const geo::Vec3& p, double yaw = 0) {
@@ -67,13 +79,15 @@ TEST(SimulationTest, CapturesOfOneGroupMustShareATick) {
   DroneCommand c1 = GoTo(*sim, {15, -2, 10});
   c1.capture = Request();
   sim->Step({{1, c1}, {2, GoTo(*sim, {15, 2, 10})}});
-  ASSERT_EQ(sim->last_results(1).size(), 1u);
-  EXPECT_EQ(sim->last_results(1)[0].outcome, CaptureOutcome::kIncompleteGroup);
+  ASSERT_EQ(LastGroups(*sim).size(), 1u);
+  EXPECT_EQ(LastGroups(*sim)[0].outcome, CaptureOutcome::kIncompleteGroup);
+  EXPECT_EQ(LastGroups(*sim)[0].drone_ids, std::vector<int>{1});
   DroneCommand c2 = GoTo(*sim, {15, 2, 10});
   c2.capture = Request();
   sim->Step({{1, GoTo(*sim, {15, -2, 10})}, {2, c2}});
-  EXPECT_EQ(sim->last_results(2)[0].outcome, CaptureOutcome::kIncompleteGroup);
-  EXPECT_TRUE(sim->last_results(1).empty());
+  ASSERT_EQ(LastGroups(*sim).size(), 1u);
+  EXPECT_EQ(LastGroups(*sim)[0].outcome, CaptureOutcome::kIncompleteGroup);
+  EXPECT_EQ(LastGroups(*sim)[0].drone_ids, std::vector<int>{2});
   EXPECT_EQ(sim->coverage().OverallFraction(), 0);
   // Same tick: valid, cells marked.
   c1 = GoTo(*sim, {15, -2, 10});
@@ -81,12 +95,14 @@ TEST(SimulationTest, CapturesOfOneGroupMustShareATick) {
   c2 = GoTo(*sim, {15, 2, 10});
   c2.capture = Request();
   sim->Step({{1, c1}, {2, c2}});
-  ASSERT_EQ(sim->last_results(1).size(), 1u);
-  EXPECT_EQ(sim->last_results(1)[0].outcome, CaptureOutcome::kValid)
-      << sim->last_results(1)[0].reason;
+  ASSERT_EQ(LastGroups(*sim).size(), 1u);
+  const GroupResult valid = LastGroups(*sim)[0];
+  EXPECT_EQ(valid.outcome, CaptureOutcome::kValid) << valid.reason;
   EXPECT_GT(sim->coverage().ObjectFraction(0), 0);
-  EXPECT_EQ(sim->last_results(1)[0].object_id, sim->scene().shapes()[0].id);
-  EXPECT_EQ(sim->last_results(1)[0].partition[2], Request().partition[2]);
+  EXPECT_EQ(valid.object_id, sim->scene().shapes()[0].id);
+  EXPECT_EQ(valid.partition[2], Request().partition[2]);
+  EXPECT_EQ(valid.planned_delta_px_per_m, 160);
+  EXPECT_NEAR(valid.achieved_delta_px_per_m, 1662.8 / 10, 0.5);
   EXPECT_EQ(sim->Stats().groups_valid, 1);
   EXPECT_EQ(sim->Stats().groups_invalid, 2);
   // A completed group id cannot be used again.
@@ -107,8 +123,11 @@ TEST(SimulationTest, CameraPitchOfTheCommandIsUsedForCaptures) {
   c2.capture = Request();
   c2.camera_pitch = -M_PI / 2;
   sim->Step({{1, c1}, {2, c2}});
-  ASSERT_EQ(sim->last_results(1).size(), 1u);
-  EXPECT_EQ(sim->last_results(1)[0].outcome, CaptureOutcome::kOffTarget);
+  ASSERT_EQ(LastGroups(*sim).size(), 1u);
+  EXPECT_EQ(LastGroups(*sim)[0].outcome, CaptureOutcome::kOffTarget);
+  // The capture images were taken looking down all the same.
+  ASSERT_NE(sim->CaptureImage(1, sim->tick() - 1), nullptr);
+  EXPECT_EQ(sim->CaptureImage(1, sim->tick() - 1)->pose.pitch, -M_PI / 2);
   // Level again (the pitch persists until changed): valid.
   c1 = GoTo(*sim, {15, -2, 10});
   c1.capture = Request();
@@ -118,9 +137,9 @@ TEST(SimulationTest, CameraPitchOfTheCommandIsUsedForCaptures) {
   c2.capture = c1.capture;
   c2.camera_pitch = 0;
   sim->Step({{1, c1}, {2, c2}});
-  ASSERT_EQ(sim->last_results(2).size(), 1u);
-  EXPECT_EQ(sim->last_results(2)[0].outcome, CaptureOutcome::kValid)
-      << sim->last_results(2)[0].reason;
+  ASSERT_EQ(LastGroups(*sim).size(), 1u);
+  EXPECT_EQ(LastGroups(*sim)[0].outcome, CaptureOutcome::kValid)
+      << LastGroups(*sim)[0].reason;
 }
 
 TEST(SimulationTest, InvalidCommandIsHeldAndReported) {
@@ -165,6 +184,31 @@ TEST(SimulationTest, CollisionsAndSeparationAreCounted) {
   EXPECT_EQ(st.separation_violations, separation_before + 1);
   EXPECT_GT(st.separation_violation_ticks, 10);
   EXPECT_EQ(st.drone_collisions, 0);
+  // Drone 1 reached the wall (24.5 m at <= 5 m/s) within about 6 s of the
+  // 15 s it pushed, then held: contact time is that push, nothing after.
+  EXPECT_GT(st.collision_time_s, 8);
+  EXPECT_LT(st.collision_time_s, 10.5);
+}
+
+TEST(SimulationTest, ContactTimeCountsDroneContactsPerDrone) {
+  auto sim = Make(WallScenario(), 2);
+  // The two spawn 4 m apart on the x axis and fly into each other.
+  const geo::Vec3 p1 = sim->drone(1).position_m, p2 = sim->drone(2).position_m;
+  ASSERT_NEAR((p2 - p1).norm(), 4, 1e-9);
+  const geo::Vec3 towards = (p2 - p1).normalized();
+  for (int i = 0; i < 40; ++i) {  // 2 s
+    sim->Step(
+        {{1, DroneCommand{sim->tick(), Setpoint::Velocity(towards * 2, 0),
+                          std::nullopt}},
+         {2, DroneCommand{sim->tick(), Setpoint::Velocity(-towards * 2, 0),
+                          std::nullopt}}});
+  }
+  const MissionStats st = sim->Stats();
+  EXPECT_EQ(st.drone_collisions, 1);
+  // Both in contact for the same time: summed over drones.
+  EXPECT_GT(st.collision_time_s, 2 * 0.5);
+  EXPECT_LE(st.collision_time_s, 2 * 2.0 + 1e-9);
+  EXPECT_NEAR(std::fmod(st.collision_time_s, 2 * 0.05), 0, 1e-9);
 }
 
 TEST(SimulationTest, LongTicksAreIntegratedInPhysicsSubsteps) {
@@ -274,6 +318,137 @@ TEST(SimulationTest, SameSeedSameMission) {
     return trace;
   };
   EXPECT_EQ(run(), run());
+}
+
+TEST(SimulationTest, ShutterFiresAndTheCaptureImageIsKept) {
+  auto sim = Make(WallScenario(), 2);
+  FlyToPair(*sim);
+  EXPECT_TRUE(sim->shutters(1).empty());
+  const int64_t t = sim->tick();
+  const DroneState before = sim->drone(1);
+  DroneCommand c1 = GoTo(*sim, {15, -2, 10});
+  c1.capture = Request();
+  c1.camera_pitch = 0.1;  // this tick's pitch is the capture's
+  // Drone 2 captures alone in a k = 2 mission: its group is incomplete,
+  // but its shutter fires all the same.
+  DroneCommand c2 = GoTo(*sim, {15, 2, 10});
+  c2.capture = Request();
+  c2.capture->group_id = "alone";
+  sim->Step({{1, c1}, {2, c2}});
+  ASSERT_EQ(sim->shutters(1).size(), 1u);
+  EXPECT_EQ(sim->shutters(1)[0].group_id, "box/wall-3/p0");
+  EXPECT_EQ(sim->shutters(1)[0].tick, t);
+  ASSERT_EQ(sim->shutters(2).size(), 1u);
+  EXPECT_EQ(sim->shutters(2)[0].group_id, "alone");
+  // The image: the pose of tick t, this tick's pitch, at camera sampling.
+  std::shared_ptr<const DepthFrame> image = sim->CaptureImage(1, t);
+  ASSERT_NE(image, nullptr);
+  EXPECT_EQ(image->tick, t);
+  EXPECT_EQ(image->pose.position, before.position_m);
+  EXPECT_EQ(image->pose.yaw, before.yaw);
+  EXPECT_EQ(image->pose.pitch, 0.1);
+  EXPECT_EQ(image->width, 160);
+  // Looking at the wall 10 m away: the centre pixel is about 10 m deep.
+  EXPECT_NEAR(image->depth_m[45 * 160 + 80], 10 / std::cos(0.1), 0.3);
+  EXPECT_EQ(sim->CaptureImage(1, t + 1), nullptr);
+  // Kept apart from the camera-rate frames.
+  if (sim->Frame(1, t) != nullptr) {
+    EXPECT_NE(sim->Frame(1, t), image);
+  }
+  // The next step fires nothing.
+  sim->Step({{1, GoTo(*sim, {15, -2, 10})}, {2, GoTo(*sim, {15, 2, 10})}});
+  EXPECT_TRUE(sim->shutters(1).empty());
+  EXPECT_NE(sim->CaptureImage(1, t), nullptr);
+  // The last frames_kept images are kept.
+  for (int i = 0; i < 10; ++i) {
+    DroneCommand c = GoTo(*sim, {15, -2, 10});
+    c.capture = Request();
+    c.capture->group_id = absl::StrCat("again-", i);
+    sim->Step({{1, c}, {2, GoTo(*sim, {15, 2, 10})}});
+  }
+  EXPECT_EQ(sim->CaptureImage(1, t), nullptr);
+  EXPECT_NE(sim->CaptureImage(1, sim->tick() - 1), nullptr);
+  EXPECT_NE(sim->CaptureImage(1, sim->tick() - 8), nullptr);
+  EXPECT_EQ(sim->CaptureImage(1, sim->tick() - 9), nullptr);
+  // A refused command fires no shutter.
+  DroneCommand bad = GoTo(*sim, {15, -2, 10});
+  bad.capture = Request();
+  bad.capture->k = 1;
+  sim->Step({{1, bad}, {2, GoTo(*sim, {15, 2, 10})}});
+  EXPECT_TRUE(sim->shutters(1).empty());
+  EXPECT_EQ(sim->last_command_status(1).code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(sim->last_command_status(1).message(),
+            "capture.k must be the mission's k = 2, got 1");
+}
+
+TEST(SimulationTest, TheMissionsKIsRequiredAndBounded) {
+  absl::StatusOr<std::unique_ptr<Simulation>> sim =
+      Simulation::Create(WallScenario(), 2, 7, WorldConfig{});
+  ASSERT_TRUE(sim.ok());
+  DroneCommand c = GoTo(**sim, {0, 0, 5});
+  c.capture = Request();
+  EXPECT_EQ((*sim)->ValidateCommand(1, c).code(),
+            absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ((*sim)->SetMissionK(0).message(), "k must be in [1, 2], got 0");
+  EXPECT_EQ((*sim)->SetMissionK(3).message(), "k must be in [1, 2], got 3");
+  ASSERT_TRUE((*sim)->SetMissionK(2).ok());
+  EXPECT_EQ((*sim)->Stats().k, 2);
+  EXPECT_TRUE((*sim)->ValidateCommand(1, c).ok());
+}
+
+TEST(SimulationTest, AgentsDoneEndsTheMissionWhenEveryLiveDroneSaysSo) {
+  WorldConfig config;
+  config.mission_end = MissionEnd::kAgentsDone;
+  auto sim = Make(WallScenario(), 3, config);
+  auto step = [&](bool d1, bool d2, bool d3) {
+    std::map<int, DroneCommand> c;
+    const bool done[] = {d1, d2, d3};
+    for (int id = 1; id <= 3; ++id) {
+      if (!sim->alive(id)) continue;
+      c[id] = GoTo(*sim, sim->drone(id).position_m);
+      c[id].done = done[id - 1];
+    }
+    sim->Step(c);
+  };
+  step(true, true, false);
+  step(true, true, false);
+  EXPECT_FALSE(sim->mission_over());
+  EXPECT_EQ(sim->Stats().agents_done_at_s, -1);
+  // A drone may take it back.
+  step(true, false, true);
+  EXPECT_FALSE(sim->mission_over());
+  EXPECT_TRUE(sim->done(1));
+  EXPECT_FALSE(sim->done(2));
+  step(true, true, false);
+  EXPECT_FALSE(sim->mission_over());
+  // Drone 3 fails: the two live ones are done, so it ends.
+  sim->FailDrone(3, "test");
+  EXPECT_TRUE(sim->mission_over());
+  EXPECT_EQ(sim->end_reason(), "every drone reported done");
+  EXPECT_NEAR(sim->Stats().agents_done_at_s, 3 * 0.05, 1e-12);
+  // All done in one tick ends it at that tick's time.
+  auto again = Make(WallScenario(), 2, config);
+  for (int i = 0; i < 5; ++i) {
+    std::map<int, DroneCommand> c;
+    for (int id = 1; id <= 2; ++id) {
+      c[id] = GoTo(*again, again->drone(id).position_m);
+      c[id].done = i == 4;
+    }
+    again->Step(c);
+  }
+  EXPECT_TRUE(again->mission_over());
+  EXPECT_EQ(again->tick(), 5);
+  EXPECT_NEAR(again->Stats().agents_done_at_s, 4 * 0.05, 1e-12);
+  // Done reports mean nothing under the truth-based ends.
+  auto covered = Make(WallScenario(), 1);
+  for (int i = 0; i < 3; ++i) {
+    DroneCommand c = GoTo(*covered, covered->drone(1).position_m);
+    c.done = true;
+    covered->Step({{1, c}});
+  }
+  EXPECT_FALSE(covered->mission_over());
+  EXPECT_EQ(covered->Stats().agents_done_at_s, -1);
 }
 
 TEST(SimulationTest, MissionEndsWhenObjectsAreCoveredOrTimeIsUp) {
