@@ -507,7 +507,7 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
   record.completed = failure.empty() && all_covered;
   record.status = !failure.empty()   ? storage::MissionStatus::kFailed
                   : record.completed ? storage::MissionStatus::kCompleted
-                  : agents_done ? storage::MissionStatus::kIncompleteCoverage
+                  : drones_done ? storage::MissionStatus::kIncompleteCoverage
                                 : storage::MissionStatus::kTimeLimit;
   if (drones_done && failure.empty()) {
     record.agents_done_at_s = stats.agents_done_at_s();
