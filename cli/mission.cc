@@ -510,7 +510,9 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
                   : drones_done ? storage::MissionStatus::kIncompleteCoverage
                                 : storage::MissionStatus::kTimeLimit;
   if (drones_done && failure.empty()) {
+    // The mission's end is when the last live drone said done.
     record.agents_done_at_s = stats.agents_done_at_s();
+    record.mission_time_s = *record.agents_done_at_s;
   }
   if (!failure.empty()) spdlog::error("mission failed: {}", failure);
   record.collisions = stats.collisions() + stats.drone_collisions();
