@@ -263,7 +263,8 @@ bool CaptureValidator::Visible(const geo::Vec3& from, const geo::Vec3& point,
 
 double CaptureValidator::TrueOverlap(const CaptureMember& a,
                                      const CaptureMember& b, int object,
-                                     const std::vector<Sphere>& others) const {
+                                     const std::vector<Sphere>& others,
+                                     const std::set<Face>* faces) const {
   const std::vector<Sphere> not_a = Without(others, a.drone_id);
   const std::vector<Sphere> not_b = Without(others, b.drone_id);
   // True points of `object` on a grid of rays over `m`'s image.
@@ -280,7 +281,8 @@ double CaptureValidator::TrueOverlap(const CaptureMember& a,
         const geo::Vec3 dir = f + x * r + y * d;
         const RayHit h = caster_->Cast(
             m.pose.position, dir, config_.max_range_m / dir.norm(), bodies);
-        if (h.hit() && h.cls != PixelClass::kDrone && h.shape == object) {
+        if (h.hit() && h.cls != PixelClass::kDrone && h.shape == object &&
+            (faces == nullptr || faces->contains(Face{h.wall, h.roof}))) {
           out.push_back(m.pose.position + h.t * dir);
         }
       }
@@ -478,11 +480,16 @@ GroupResult CaptureValidator::Evaluate(
     return along.dot(members[a].pose.position) <
            along.dot(members[b].pose.position);
   });
+  std::set<Face> faces;
+  for (const TruePoint& p : points) {
+    if (p.hit.shape == r.object_index)
+      faces.insert(Face{p.hit.wall, p.hit.roof});
+  }
   r.min_overlap_fraction = 1;
   for (size_t n = 0; n + 1 < order.size(); ++n) {
     const CaptureMember& a = members[order[n]];
     const CaptureMember& b = members[order[n + 1]];
-    const double ov = TrueOverlap(a, b, r.object_index, drones);
+    const double ov = TrueOverlap(a, b, r.object_index, drones, &faces);
     r.min_overlap_fraction = std::min(r.min_overlap_fraction, ov);
     if (ov < config_.min_overlap_fraction) {
       return fail(CaptureOutcome::kLowOverlap,

@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -142,9 +143,18 @@ class CaptureValidator {
   // of the object; the share of a's points that b also sees and of b's
   // that a sees, the smaller of the two (the area of the shared footprint
   // over the larger footprint). `others` hide points; the two cameras'
-  // own bodies are skipped by id.
+  // own bodies are skipped by id. With `faces`, only points on those faces
+  // of the object count (the faces the group captures): what else of the
+  // object an image shows (another wing of an L-shaped block, a wall
+  // around the corner) is not the surface the images must share.
+  struct Face {
+    int wall = -1;  // footprint edge index, -1 for the roof
+    bool roof = false;
+    auto operator<=>(const Face&) const = default;
+  };
   double TrueOverlap(const CaptureMember& a, const CaptureMember& b, int object,
-                     const std::vector<Sphere>& others) const;
+                     const std::vector<Sphere>& others,
+                     const std::set<Face>* faces = nullptr) const;
 
  private:
   // True when neither geometry nor a body of `drones` hides `point` from

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "world/scenario.h"
 
@@ -248,6 +249,52 @@ TEST_F(CaptureTest, OverlapIsMeasuredOnTheTrueSurface) {
   for (CaptureMember& m : edge) m.pose.position.y() += 20 - 2;
   EXPECT_NEAR(validator_->TrueOverlap(edge[0], edge[1], 0, Bodies(edge)),
               5.774 / 9.774, 0.02);
+}
+
+// The overlap of a group's images is measured on the faces it captures:
+// at the inner corner of an L-shaped block, the cameras of a pair facing
+// the inner wall also see the other wing's wall, in different parts; what
+// they share of it is not what they share of the wall they capture.
+TEST(CaptureOverlapTest, OnlyTheCapturedFacesCount) {
+  ScenarioSpec spec;
+  spec.source = "test";
+  ObjectSpec l;
+  l.id = "l";
+  l.footprint = {{0, 0}, {30, 0}, {30, 15}, {15, 15}, {15, 35}, {0, 35}};
+  l.height_m = 20;
+  spec.objects.push_back(l);
+  SceneModel scene(spec);
+  RayCaster caster(&scene);
+  WorldConfig config;
+  CoverageMap coverage(scene, config.cell_size_m);
+  CaptureValidator validator(&caster, &coverage, config);
+  CaptureRequest r;
+  r.group_id = "l/inner";
+  r.partition = {geo::Vec3(15, 22, 7), geo::Vec3(15, 16, 7),
+                 geo::Vec3(15, 16, 13), geo::Vec3(15, 22, 13)};
+  r.delta_px_per_m = 130;
+  r.k = 2;
+  // Facing -x, 12 m from the inner wall (edge 3, x = 15), 4 m apart:
+  // drone 1, 2 m from the other wing's wall (edge 2, y = 15), sees most of
+  // that wall; drone 2 only its far end.
+  const std::vector<CaptureMember> pair = {
+      {1, CameraPose{{27, 17, 10}, M_PI, 0}, r},
+      {2, CameraPose{{27, 21, 10}, M_PI, 0}, r}};
+  const std::vector<Sphere> bodies = {{pair[0].pose.position, 0.5, 1},
+                                      {pair[1].pose.position, 0.5, 2}};
+  const std::set<CaptureValidator::Face> inner = {{3, false}};
+  const double object_wide = validator.TrueOverlap(pair[0], pair[1], 0, bodies);
+  const double on_face =
+      validator.TrueOverlap(pair[0], pair[1], 0, bodies, &inner);
+  // On the inner wall drone 1 sees y in [15, 23.93] (the wall ends at the
+  // wing), drone 2 [15, 27.93]: they share 8.93 of 12.93 m.
+  EXPECT_NEAR(on_face, 8.928 / 12.928, 0.02);
+  EXPECT_NE(on_face, object_wide);
+  // On the wing's wall drone 2 sees only the far end of what drone 1 sees.
+  const std::set<CaptureValidator::Face> wing = {{2, false}};
+  EXPECT_LT(validator.TrueOverlap(pair[0], pair[1], 0, bodies, &wing), 0.4);
+  const std::set<CaptureValidator::Face> none;
+  EXPECT_EQ(validator.TrueOverlap(pair[0], pair[1], 0, bodies, &none), 0);
 }
 
 TEST_F(CaptureTest, ThreeViewsNeedOverlapOnlyBetweenNeighbours) {
