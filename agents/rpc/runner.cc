@@ -464,7 +464,7 @@ ComputeResult Runner::CallCompute(const ComputeRequest& request) {
   proto.set_parallel_teams(request.parallel_teams);
   proto.set_drone_separation_m(options_.config.min_separation_m +
                                kViewpointSeparationMarginM);
-  proto.set_min_overlap_fraction(request.k >= 3 ? 0.6 : kPlannedOverlap);
+  proto.set_min_overlap_fraction(kPlannedOverlap);
   for (int w : request.wall_indices) {
     proto.add_wall_indices(static_cast<uint32_t>(w));
   }
