@@ -510,7 +510,7 @@ void Agent::OnCancel(DroneId from, const Cancel& m) {
 
 void Agent::OnRelease(DroneId from, const Release& m) {
   if (auto it = ledgers_.find(m.team_id); it != ledgers_.end()) {
-    MarkProgress(it->second, m.progress);
+    MarkProgress(it->second, from, m.progress, m.skipped);
     it->second.renewing = false;
   }
   if (team_ && team_->team.team_id == m.team_id && from != config_.id &&
@@ -523,6 +523,7 @@ void Agent::OnAnnouncement(DroneId from, const ObjectAnnouncement& m) {
   if (from == config_.id) return;
   if (m.withdrawn) {
     known_.erase(m.object_id);
+    covered_.erase(m.object_id);
     return;
   }
   if (m.covered) covered_.insert(m.object_id);
@@ -584,7 +585,7 @@ void Agent::OnHeartbeat(DroneId from, const Heartbeat& m) {
   for (auto& [id, ledger] : ledgers_) {
     if (!ledger.heard_tick.contains(from) || m.team_id != id) continue;
     if (m.in_team && m.team_items > 0) ledger.holds[from] = m.team_items;
-    MarkProgress(ledger, m.team_progress);
+    MarkProgress(ledger, from, m.team_progress, m.team_skipped);
     if (!m.in_team &&
         ledger.progress < static_cast<int>(ledger.item_indices.size()) &&
         tick_ - ledger.created_tick > config_.Ticks(config_.t_c_s)) {
@@ -626,7 +627,9 @@ void Agent::OnCaptureAt(DroneId from, const CaptureAt& m) {
   const TeamId team = m.team_id;
   const int upto = m.item_index + (m.skip || m.captured ? 1 : 0);
   while (team_ && team_->team.team_id == team && team_->progress < upto) {
-    CompleteItem(/*captured=*/m.captured && team_->progress == m.item_index);
+    const bool this_item = team_->progress == m.item_index;
+    CompleteItem(/*captured=*/m.captured && this_item,
+                 /*skipped=*/m.skip && this_item);
   }
   if (!team_ || team_->team.team_id != team || m.skip || m.captured ||
       m.item_index != team_->progress || m.capture_tick < tick_) {
@@ -750,8 +753,11 @@ void Agent::HandleServiceResults(const TickInput& in) {
                             part.corner_vertex_m});
   }
   for (const CaptureCheckResult& r : in.capture_checks) {
+    // (An answer after the member gave up waiting and reported a failed
+    // check is too late: the leader has that attempt's result.)
     if (!team_ || !team_->own_check ||
-        team_->own_check->request_id != r.request_id) {
+        team_->own_check->request_id != r.request_id ||
+        team_->own_check->reported) {
       continue;
     }
     ReportCheck(team_->own_check->at_viewpoint && r.ok, r.matched_fraction);
@@ -1474,12 +1480,25 @@ void Agent::StartFixedTeam(ObjectId id) {
   SendDecision();
 }
 
-void Agent::MarkProgress(TeamLedger& ledger, int progress) {
-  progress =
-      std::min<int>(progress, static_cast<int>(ledger.item_indices.size()));
+void Agent::MarkProgress(TeamLedger& ledger, DroneId from, int progress,
+                         const std::vector<int>& skipped) {
+  auto it = book_.find(ledger.object_id);
+  const int items = static_cast<int>(ledger.item_indices.size());
+  // What anyone knows was given up stays given up.
+  if (it != book_.end()) {
+    for (int i : skipped) {
+      if (i >= 0 && i < items) {
+        it->second.state[ledger.item_indices[i]] = ItemState::kSkipped;
+      }
+    }
+  }
+  // Progress counts captured and given-up constellations alike; only the
+  // leader knows which were which, so only its word moves the ledger on (a
+  // member that missed a skip notice would count a given-up one captured).
+  if (ledger.members.empty() || from != ledger.members.front()) return;
+  progress = std::min(progress, items);
   if (progress <= ledger.progress) return;
   ledger.progress = progress;
-  auto it = book_.find(ledger.object_id);
   if (it == book_.end()) return;
   for (int i = 0; i < progress; ++i) {
     ItemState& s = it->second.state[ledger.item_indices[i]];
@@ -1705,10 +1724,11 @@ void Agent::RunLedgers() {
     if (ledger.heard_tick.contains(config_.id)) {
       ledger.heard_tick[config_.id] = tick_;
       if (team_ && team_->team.team_id == it->first) {
-        MarkProgress(ledger, team_->progress);
+        MarkProgress(ledger, config_.id, team_->progress, team_->skipped_items);
         if (team_->confirmed) ledger.holds[config_.id] = team_->limit;
       } else if (last_team_id_ == it->first) {
-        MarkProgress(ledger, last_team_progress_);
+        MarkProgress(ledger, config_.id, last_team_progress_,
+                     last_team_skipped_);
       }
     }
     if (ledger.keep > 0) {
@@ -1799,16 +1819,19 @@ void Agent::JoinTeam(const TeamAssignment& team, AuctionId auction,
   team_ = std::move(m);
   last_team_id_ = team.team_id;
   last_team_progress_ = 0;
+  last_team_skipped_.clear();
 }
 
 void Agent::LeaveTeam(bool announce) {
   if (!team_) return;
   if (announce && team_->confirmed) {
-    Broadcast(Release{team_->team.team_id, team_->progress},
-              /*loopback=*/team_->auctioneer == config_.id);
+    Broadcast(
+        Release{team_->team.team_id, team_->progress, team_->skipped_items},
+        /*loopback=*/team_->auctioneer == config_.id);
   }
   last_team_id_ = team_->team.team_id;
   last_team_progress_ = team_->progress;
+  last_team_skipped_ = team_->skipped_items;
   team_.reset();
   bid_.reset();
   SetRole(auction_ ? Role::kAuction : Role::kExplore);
@@ -1818,8 +1841,9 @@ bool Agent::IsLeader() const {
   return team_ && team_->team.members.front() == config_.id;
 }
 
-void Agent::CompleteItem(bool captured) {
+void Agent::CompleteItem(bool captured, bool skipped) {
   Membership& m = *team_;
+  if (skipped) m.skipped_items.push_back(m.progress);
   ++m.progress;
   if (captured) ++captures_;
   m.failed_attempts = 0;
@@ -1840,6 +1864,7 @@ void Agent::CompleteItem(bool captured) {
     // Every constellation captured: back to exploring (or to the auction
     // this drone runs beside its team).
     last_team_id_ = m.team.team_id;
+    last_team_skipped_ = m.skipped_items;
     team_.reset();
     SetRole(auction_ ? Role::kAuction : Role::kExplore);
   }
@@ -1892,7 +1917,7 @@ void Agent::CoverStep() {
                         /*skip=*/true, seen},
               /*loopback=*/false);
     NoteSkipped(m.team.team_id, m.progress, seen);  // own auction
-    CompleteItem(/*captured=*/false);
+    CompleteItem(/*captured=*/false, /*skipped=*/true);
     return;
   }
   if (blocked) {
@@ -1947,7 +1972,7 @@ void Agent::CoverStep() {
                             /*skip=*/true, m.seen_points_m},
                   /*loopback=*/false);
         NoteSkipped(m.team.team_id, m.progress, m.seen_points_m);
-        CompleteItem(/*captured=*/false);
+        CompleteItem(/*captured=*/false, /*skipped=*/true);
         return;
       }
       m.ready.clear();  // every member gets ready again
@@ -2509,6 +2534,7 @@ void Agent::MaybeHeartbeat() {
       }
     }
     h.team_items = h.in_team ? team_->limit : 0;
+    h.team_skipped = team_ ? team_->skipped_items : last_team_skipped_;
     if (config_.end_explored) h.explored = explored_.bits();
     Broadcast(h, /*loopback=*/false);
     last_heartbeat_tick_ = tick_;

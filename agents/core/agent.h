@@ -266,6 +266,9 @@ class Agent {
     // Members' checks of the current attempt, and the items captured.
     std::map<DroneId, CaptureCheck> checks;
     std::set<int> captured_items;
+    // Constellations given up (indices within the team's), as this drone
+    // knows; the leader knows them all.
+    std::vector<int> skipped_items;
     int attempt = 0;
     int64_t leader_capture_tick = -1;
     int64_t last_capture_at_tick = -1;
@@ -332,7 +335,11 @@ class Agent {
   double OwnLoadS(ObjectId except) const;
   double EtaS(const geo::Vec3& from,
               const std::vector<OfferedItem>& items) const;
-  void MarkProgress(TeamLedger& ledger, int progress);
+  // A report of team progress from `from`: `skipped` (indices within the
+  // team's constellations) are marked given up whoever reports them; the
+  // progress counts only from the team's leader.
+  void MarkProgress(TeamLedger& ledger, DroneId from, int progress,
+                    const std::vector<int>& skipped);
   // Team `team` gave its constellation `item_index` up: if this drone
   // auctions it, it is planned again later.
   void NoteSkipped(TeamId team, int item_index,
@@ -373,7 +380,8 @@ class Agent {
   void LeaveTeam(bool announce);
   void CoverStep();
   // The current constellation is done: captured, or given up.
-  void CompleteItem(bool captured = true);
+  // `skipped`: the team gave it up (this drone knows it for certain).
+  void CompleteItem(bool captured = true, bool skipped = false);
   // Resolution a capture group claims for `part`: what its viewpoints give
   // on all of it (the plan's delta when they give nothing), px/m.
   double PartitionDeltaPxPerM(const Partition& part,
@@ -466,6 +474,7 @@ class Agent {
   std::optional<Membership> team_;
   TeamId last_team_id_ = 0;
   int last_team_progress_ = 0;
+  std::vector<int> last_team_skipped_;
 
   // Navigation.
   geo::Vec3 nav_target_ = geo::Vec3::Zero();

@@ -19,7 +19,7 @@ struct CameraView {
   double yaw_rad = 0;    // heading of the optical axis
   double pitch_rad = 0;  // elevation of the optical axis, 0 = level
   double hfov_rad = 1.0471975511965976;  // horizontal field of view
-  double vfov_rad = 0.6010742;           // vertical (1080 rows at 1662.8 px)
+  double vfov_rad = 0.6283185;           // vertical: 2 atan(540 / 1662.8)
   double range_m = 120;                  // depth range
 };
 

@@ -19,8 +19,8 @@ TEST(ExploredMapTest, MarksTheGroundInTheCamerasView) {
   CameraView view;
   view.position_m = geo::Vec3(0, 0, 6);  // level, facing +x
   map.MarkView(view);
-  // Ahead, between where the lowest ray meets the ground (6 m / tan 17.2°
-  // = 19.4 m) and the range.
+  // Ahead, between where the lowest ray meets the ground (6 m / tan 18°
+  // = 18.5 m) and the range.
   EXPECT_TRUE(map.Seen(CellOf(45), CellOf(5)));
   EXPECT_TRUE(map.Seen(CellOf(105), CellOf(-5)));
   EXPECT_FALSE(map.Seen(CellOf(5), CellOf(5)));     // below the view
@@ -52,7 +52,7 @@ TEST(ExploredMapTest, TurningAroundSeesMore) {
   }
   // All around within the range: about the disc of 120 m less the blind
   // disc below the view, over the square.
-  EXPECT_NEAR(map.Fraction(), M_PI * (120 * 120 - 19.4 * 19.4) / (240 * 240),
+  EXPECT_NEAR(map.Fraction(), M_PI * (120 * 120 - 18.5 * 18.5) / (240 * 240),
               0.08);
 }
 
@@ -73,6 +73,16 @@ TEST(ExploredMapTest, MergesPeersBitmapsOfTheSameGrid) {
   EXPECT_FALSE(a.Merge(other.bits()));
   EXPECT_FALSE(a.Merge(""));
   EXPECT_DOUBLE_EQ(a.Fraction(), merged);
+}
+
+// A view wholly outside the area (beyond its low corner) marks nothing.
+TEST(ExploredMapTest, AViewOutsideTheAreaMarksNothing) {
+  ExploredMap map = PaperArea();
+  CameraView view;
+  view.position_m = geo::Vec3(-300, -300, 6);
+  view.yaw_rad = -3 * M_PI / 4;  // facing away from the area
+  map.MarkView(view);
+  EXPECT_EQ(map.Fraction(), 0);
 }
 
 }  // namespace

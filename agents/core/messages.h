@@ -100,6 +100,7 @@ struct Cancel {
 struct Release {
   TeamId team_id = 0;
   int progress = 0;
+  std::vector<int> skipped = {};  // constellations the team gave up
 };
 
 // A newly detected object, or an update of it (Sec. 4.5 detection; lets
@@ -142,6 +143,9 @@ struct Heartbeat {
   // With the explored end: the ground cells it knows to be seen
   // (ExploredMap::bits); empty otherwise.
   std::string explored;
+  // Constellations of that team it gave up (indices within the team's), as
+  // the drone knows; its leader knows them all.
+  std::vector<int> team_skipped;
 };
 
 // A team member is at its viewpoint of constellation `item_index`.

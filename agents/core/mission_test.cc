@@ -242,12 +242,21 @@ TEST(SelfJudgedMissionTest, AFailedOwnCheckIsRetried) {
   Config c = SmallArea(Variant::kOB, 2, 5);
   c.object_count = 2;
   FakeWorld world(WorldOptions{}, TwoBuildings(), c, 4, 4);
-  // The first attempt of every constellation fails at the odd drones
-  // (group ids count attempts in their last 6 bits, MakeGroupId).
-  world.fail_check = [](DroneId id, const CaptureCommand& capture) {
-    return capture.group_id % 64 == 1 && id % 2 == 1;
+  // The first attempt of every constellation fails at every member (group
+  // ids count attempts in their last 6 bits, MakeGroupId).
+  world.fail_check = [](DroneId, const CaptureCommand& capture) {
+    return capture.group_id % 64 == 1;
   };
   while (world.time_s() < 2000 && !world.AllDone()) world.Step();
+  // No first attempt was taken for captured, and later ones were.
+  int captured_first = 0, captured_later = 0;
+  for (const Envelope& e : world.sent()) {
+    const auto* at = std::get_if<CaptureAt>(&e.payload);
+    if (at == nullptr || !at->captured) continue;
+    (at->attempt == 1 ? captured_first : captured_later) += 1;
+  }
+  EXPECT_EQ(captured_first, 0);
+  EXPECT_GT(captured_later, 0);
   EXPECT_TRUE(world.AllDone());
   EXPECT_TRUE(world.AllCovered());
   EXPECT_GT(world.failed_checks(), 0);
@@ -279,6 +288,38 @@ TEST(SelfJudgedMissionTest, AWallWhoseImagesNeverPassIsNotClaimed) {
   EXPECT_EQ(done_ticks, 0);
   for (DroneId id = 1; id <= 4; ++id) {
     EXPECT_EQ(world.agent(id).covered_objects(), 1) << "drone " << id;
+  }
+}
+
+// The same, with every skip notice lost: the auctioneers learn what was
+// given up from the leaders' heartbeats, and take a team's progress from
+// its leader only, so no given-up constellation counts as captured.
+TEST(SelfJudgedMissionTest, LostSkipNoticesDoNotMakeAWallCovered) {
+  Config c = SmallArea(Variant::kOB, 2, 5);
+  c.object_count = 2;
+  c.max_capture_attempts = 2;
+  FakeWorld world(WorldOptions{}, TwoBuildings(), c, 4, 4);
+  world.fail_check = [](DroneId, const CaptureCommand& capture) {
+    for (const geo::Vec3& corner : capture.corners_m) {
+      if (std::abs(corner.y() - 10) > 0.5) return false;
+    }
+    return true;
+  };
+  int dropped = 0;
+  world.drop = [&](const Envelope& e, DroneId) {
+    const auto* at = std::get_if<CaptureAt>(&e.payload);
+    dropped += at != nullptr && at->skip;
+    return at != nullptr && at->skip;
+  };
+  int done_ticks = 0;
+  while (world.time_s() < 1500) {
+    world.Step();
+    done_ticks += world.AllDone();
+  }
+  EXPECT_GT(dropped, 0);
+  EXPECT_EQ(done_ticks, 0);
+  for (DroneId id = 1; id <= 4; ++id) {
+    EXPECT_LE(world.agent(id).covered_objects(), 1) << "drone " << id;
   }
 }
 

@@ -53,6 +53,28 @@ absl::StatusOr<Partition> PartitionFromProto(const v1::AssignedPartition& p) {
 // A heartbeat's explored bitmap: 1 m cells over a 2 km square.
 constexpr size_t kMaxExploredBytes = 2000 * 2000 / 8;
 
+// Constellation indices within a team: >= 0, at most kMaxTeamItems.
+constexpr int kMaxTeamItems = 4096;
+absl::StatusOr<std::vector<int>> ItemIndices(
+    const google::protobuf::RepeatedField<int32_t>& in, const char* field,
+    const v1::Envelope& e) {
+  if (in.size() > kMaxTeamItems) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "envelope from drone ", e.from(), " seq ", e.seq(), ": ", field,
+        " must have at most ", kMaxTeamItems, " entries, got ", in.size()));
+  }
+  std::vector<int> out;
+  for (int i = 0; i < in.size(); ++i) {
+    if (in[i] < 0 || in[i] >= kMaxTeamItems) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "envelope from drone ", e.from(), " seq ", e.seq(), ": ", field, "[",
+          i, "] must be in [0, ", kMaxTeamItems, "), got ", in[i]));
+    }
+    out.push_back(in[i]);
+  }
+  return out;
+}
+
 // Seen surface points of a Ready or CaptureAt: finite, at most
 // kMaxSeenPoints of them.
 absl::StatusOr<std::vector<geo::Vec2>> SeenPoints(
@@ -268,6 +290,8 @@ v1::Envelope ToProto(const Envelope& envelope, uint64_t seq) {
                  [&](const Release& m) {
                    out.mutable_release()->set_team_id(m.team_id);
                    out.mutable_release()->set_progress(m.progress);
+                   for (int i : m.skipped)
+                     out.mutable_release()->add_skipped(i);
                  },
                  [&](const ObjectAnnouncement& m) {
                    auto* p = out.mutable_announcement();
@@ -289,6 +313,7 @@ v1::Envelope ToProto(const Envelope& envelope, uint64_t seq) {
                    p->set_in_team(m.in_team);
                    p->set_team_items(m.team_items);
                    p->set_explored(m.explored);
+                   for (int i : m.team_skipped) p->add_team_skipped(i);
                    for (const Lease& lease : m.leases) {
                      auto* l = p->add_leases();
                      l->set_team_id(lease.team_id);
@@ -412,9 +437,13 @@ absl::StatusOr<Envelope> FromProto(const v1::Envelope& e) {
     case v1::Envelope::kCancel:
       out.payload = Cancel{e.cancel().auction_id(), e.cancel().team_id()};
       break;
-    case v1::Envelope::kRelease:
-      out.payload = Release{e.release().team_id(), e.release().progress()};
-      break;
+    case v1::Envelope::kRelease: {
+      absl::StatusOr<std::vector<int>> skipped =
+          ItemIndices(e.release().skipped(), "release.skipped", e);
+      if (!skipped.ok()) return skipped.status();
+      out.payload = Release{e.release().team_id(), e.release().progress(),
+                            *std::move(skipped)};
+    } break;
     case v1::Envelope::kAnnouncement: {
       const auto& p = e.announcement();
       ObjectAnnouncement m;
@@ -449,6 +478,10 @@ absl::StatusOr<Envelope> FromProto(const v1::Envelope& e) {
             kMaxExploredBytes, " bytes, got ", p.explored().size()));
       }
       m.explored = p.explored();
+      absl::StatusOr<std::vector<int>> skipped =
+          ItemIndices(p.team_skipped(), "heartbeat.team_skipped", e);
+      if (!skipped.ok()) return skipped.status();
+      m.team_skipped = *std::move(skipped);
       for (const auto& lease : p.leases()) {
         if (lease.keep_items() < 0) {
           return absl::InvalidArgumentError(absl::StrCat(

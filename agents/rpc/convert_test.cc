@@ -152,5 +152,63 @@ TEST(Convert, SeenPointsRoundTripAndBadOnesAreRejected) {
       << out.status();
 }
 
+// The capture protocol's own checks, covered objects, given-up
+// constellations and the explored map cross the broker intact; bad ones
+// are named.
+TEST(Convert, SelfJudgedCaptureFieldsRoundTripAndBadOnesAreRejected) {
+  const Envelope check =
+      RoundTrip(Make(CaptureCheck{9, 4, 2, /*ok=*/true, 0.93}));
+  const auto& c = std::get<CaptureCheck>(check.payload);
+  EXPECT_EQ(c.team_id, 9);
+  EXPECT_EQ(c.item_index, 4);
+  EXPECT_EQ(c.attempt, 2);
+  EXPECT_TRUE(c.ok);
+  EXPECT_DOUBLE_EQ(c.matched_fraction, 0.93);
+  CaptureAt captured{9, 4, 2, 0};
+  captured.captured = true;
+  EXPECT_TRUE(std::get<CaptureAt>(RoundTrip(Make(captured)).payload).captured);
+  ObjectAnnouncement covered;
+  covered.object_id = 3;
+  covered.covered = true;
+  EXPECT_TRUE(
+      std::get<ObjectAnnouncement>(RoundTrip(Make(covered)).payload).covered);
+  Heartbeat h;
+  h.team_skipped = {1, 5};
+  h.explored = std::string("\x01\x80", 2);
+  const Envelope h_env = RoundTrip(Make(h));
+  const auto& got = std::get<Heartbeat>(h_env.payload);
+  EXPECT_EQ(got.team_skipped, (std::vector<int>{1, 5}));
+  EXPECT_EQ(got.explored, h.explored);
+  EXPECT_EQ(
+      std::get<Release>(RoundTrip(Make(Release{2, 5, {3}})).payload).skipped,
+      (std::vector<int>{3}));
+  Partition corner;
+  corner.kind = PartitionKind::kCorner;
+  corner.corner_vertex_m = geo::Vec3(1, 2, 3);
+  Decision d;
+  d.teams = {TeamAssignment{9, {1}, {corner}, 100}};
+  const Envelope d_env = RoundTrip(Make(d));
+  const auto& decided = std::get<Decision>(d_env.payload);
+  EXPECT_EQ(decided.teams.at(0).partitions.at(0).corner_vertex_m,
+            geo::Vec3(1, 2, 3));
+
+  v1::Envelope bad;
+  bad.set_from(4);
+  bad.mutable_capture_check()->set_matched_fraction(1.5);
+  absl::StatusOr<Envelope> out = FromProto(bad);
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.status().message().find("matched_fraction must be in [0, 1]"),
+            std::string::npos)
+      << out.status();
+  v1::Envelope negative;
+  negative.set_from(4);
+  negative.mutable_heartbeat()->add_team_skipped(-1);
+  out = FromProto(negative);
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.status().message().find("heartbeat.team_skipped[0]"),
+            std::string::npos)
+      << out.status();
+}
+
 }  // namespace
 }  // namespace simcov::agent

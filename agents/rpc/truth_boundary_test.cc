@@ -256,6 +256,8 @@ const std::map<std::string, const char*>& Allowlist() {
       {"Lease.keep_items", kPeer},
       {"Heartbeat.team_items", kPeer},
       {"Heartbeat.explored", kPeer},
+      {"Heartbeat.team_skipped", kPeer},
+      {"Release.skipped", kPeer},
       {"Envelope.ready", kPeer},
       {"Ready.team_id", kPeer},
       {"Ready.item_index", kPeer},
