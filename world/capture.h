@@ -142,11 +142,12 @@ class CaptureValidator {
   // `object`: camera rays over each image (a 96 x 54 grid) hit true points
   // of the object; the share of a's points that b also sees and of b's
   // that a sees, the smaller of the two (the area of the shared footprint
-  // over the larger footprint). `others` hide points; the two cameras'
-  // own bodies are skipped by id. With `faces`, only points on those faces
-  // of the object count (the faces the group captures): what else of the
-  // object an image shows (another wing of an L-shaped block, a wall
-  // around the corner) is not the surface the images must share.
+  // over the larger footprint). `others` hide points; each camera's own
+  // body is skipped when it looks (the other camera's body may hide). With
+  // `faces`, only points on those faces of the object count (the faces the
+  // group captures): what else of the object an image shows (another wing of an
+  // L-shaped block, a wall around the corner) is not the surface the images
+  // must share.
   struct Face {
     int wall = -1;  // footprint edge index, -1 for the roof
     bool roof = false;

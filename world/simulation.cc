@@ -143,10 +143,12 @@ absl::Status Simulation::ValidateCommand(int id,
           absl::StrCat("capture.k must be the mission's k = ", k_, ", got ",
                        command.capture->k));
     }
-    if (completed_groups_.count(command.capture->group_id)) {
+    // Refused whatever the world made of the earlier group: that its id was
+    // taken says nothing of how it was scored.
+    if (used_groups_.count(command.capture->group_id)) {
       return absl::FailedPreconditionError(
           absl::StrCat("capture.group_id '", command.capture->group_id,
-                       "' was already completed; use a new id"));
+                       "' was used at an earlier tick; use a new id"));
     }
   }
   return absl::OkStatus();
@@ -371,13 +373,13 @@ void Simulation::Step(const std::map<int, DroneCommand>& commands) {
       RenderCaptureImage(d, mem.pose, bodies);
       d.shutters.push_back({id, tick_});
     }
+    used_groups_.insert(id);
     GroupResult r = validator_->Evaluate(members, k_, bodies, tick_);
     if (r.object_index >= 0 && r.object_index < scene_->object_count()) {
       r.object_id = scene_->shapes()[r.object_index].id;
     }
     if (r.outcome == CaptureOutcome::kValid) {
       ++counters_.groups_valid;
-      completed_groups_.insert(id);
     } else {
       ++counters_.groups_invalid;
       spdlog::debug("capture group '{}' at tick {}: {}: {}", id, tick_,

@@ -153,7 +153,7 @@ class Simulation {
   // Checks a command of drone `id` for the current tick. Errors name the
   // field: INVALID_ARGUMENT (NaN, limits, wrong tick, bad partition,
   // capture.k other than the mission's) or FAILED_PRECONDITION (a group id
-  // already completed, a capture before the mission's k is set).
+  // used at an earlier tick, a capture before the mission's k is set).
   absl::Status ValidateCommand(int id, const DroneCommand& command) const;
 
   // Runs the current tick with `commands` (by drone id; missing or invalid
@@ -219,7 +219,7 @@ class Simulation {
   std::vector<ObjectProgress> progress_;
   std::vector<uint8_t> pair_contact_;  // m x m, drone-drone contact
   std::vector<uint8_t> pair_close_;    // m x m, closer than safe distance
-  std::set<std::string> completed_groups_;
+  std::set<std::string> used_groups_;  // group ids of earlier ticks
   std::vector<GroupResult> log_;
   size_t next_event_ = 0;
   int64_t tick_ = 0;

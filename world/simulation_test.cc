@@ -78,12 +78,23 @@ TEST(SimulationTest, CapturesOfOneGroupMustShareATick) {
   // Wrong tick: drone 1 now, drone 2 one tick later. Both fail.
   DroneCommand c1 = GoTo(*sim, {15, -2, 10});
   c1.capture = Request();
+  c1.capture->group_id = "alone-1";
   sim->Step({{1, c1}, {2, GoTo(*sim, {15, 2, 10})}});
   ASSERT_EQ(LastGroups(*sim).size(), 1u);
   EXPECT_EQ(LastGroups(*sim)[0].outcome, CaptureOutcome::kIncompleteGroup);
   EXPECT_EQ(LastGroups(*sim)[0].drone_ids, std::vector<int>{1});
+  // An id used at an earlier tick is refused whatever became of its group:
+  // the refusal must not tell the drone how the world scored it.
+  DroneCommand reuse = GoTo(*sim, {15, 2, 10});
+  reuse.capture = Request();
+  reuse.capture->group_id = "alone-1";
+  const absl::Status used = sim->ValidateCommand(2, reuse);
+  EXPECT_EQ(used.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(used.message().find("used at an earlier tick"), std::string::npos)
+      << used;
   DroneCommand c2 = GoTo(*sim, {15, 2, 10});
   c2.capture = Request();
+  c2.capture->group_id = "alone-2";
   sim->Step({{1, GoTo(*sim, {15, -2, 10})}, {2, c2}});
   ASSERT_EQ(LastGroups(*sim).size(), 1u);
   EXPECT_EQ(LastGroups(*sim)[0].outcome, CaptureOutcome::kIncompleteGroup);
@@ -105,11 +116,12 @@ TEST(SimulationTest, CapturesOfOneGroupMustShareATick) {
   EXPECT_NEAR(valid.achieved_delta_px_per_m, 1662.8 / 10, 0.5);
   EXPECT_EQ(sim->Stats().groups_valid, 1);
   EXPECT_EQ(sim->Stats().groups_invalid, 2);
-  // A completed group id cannot be used again.
+  // Nor one whose group was valid, with the same message.
   c1 = GoTo(*sim, {15, -2, 10});
   c1.capture = Request();
-  EXPECT_EQ(sim->ValidateCommand(1, c1).code(),
-            absl::StatusCode::kFailedPrecondition);
+  const absl::Status again = sim->ValidateCommand(1, c1);
+  EXPECT_EQ(again.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(again.message().find("used at an earlier tick"), std::string::npos);
 }
 
 TEST(SimulationTest, CameraPitchOfTheCommandIsUsedForCaptures) {
