@@ -347,11 +347,6 @@ absl::Status PerceptionServiceImpl::DoCheckCapture(
   if (request.drone_id() == 0) {
     return absl::InvalidArgumentError("drone_id must be >= 1, got 0");
   }
-  // The world has no "latest" capture image: the shutter's tick names it.
-  if (request.tick() == 0) {
-    return absl::InvalidArgumentError(
-        "tick must be the shutter's tick (Observation.shutters), got 0");
-  }
   const std::vector<Vec3> partition = PointsFromProto(request.partition());
   CaptureCheckOptions options = config_.capture_check;
   if (request.depth_tolerance_m() != 0) {
@@ -360,20 +355,25 @@ absl::Status PerceptionServiceImpl::DoCheckCapture(
   if (request.min_fraction() != 0) {
     options.min_fraction = request.min_fraction();
   }
-  // Checked before the image is fetched: a bad request is named even when
-  // the image is gone.
-  if (absl::Status s = ValidateCaptureCheck(partition, options); !s.ok()) {
-    return s;
-  }
-  absl::StatusOr<DepthFrame> image =
-      frames_->GetCapture(request.drone_id(), request.tick());
-  if (!image.ok()) return image.status();
   std::optional<Vec3> corner_vertex;
   if (request.has_corner_vertex()) {
     corner_vertex =
         Vec3(request.corner_vertex().x(), request.corner_vertex().y(),
              request.corner_vertex().z());
   }
+  // Checked before the image is fetched: a bad request is named even when
+  // the image is gone.
+  if (absl::Status s = ValidateCaptureCheck(partition, options); !s.ok()) {
+    return s;
+  }
+  if (corner_vertex && !corner_vertex->allFinite()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("corner_vertex must be finite, got (", corner_vertex->x(),
+                     ", ", corner_vertex->y(), ", ", corner_vertex->z(), ")"));
+  }
+  absl::StatusOr<DepthFrame> image =
+      frames_->GetCapture(request.drone_id(), request.tick());
+  if (!image.ok()) return image.status();
   absl::StatusOr<CaptureCheck> check =
       CheckCaptureInFrame(*image, partition, options, corner_vertex);
   if (!check.ok()) return check.status();

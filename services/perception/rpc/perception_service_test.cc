@@ -418,7 +418,9 @@ TEST_F(PerceptionServiceTest, BadCheckCaptureRequestsAreNamed) {
         << s.error_message();
   };
   expect_named(WallCheck(0, 40), "drone_id must be >= 1, got 0");
-  expect_named(WallCheck(3, 0), "tick must be the shutter's tick");
+  v1::CheckCaptureRequest nan_vertex = WallCheck(3, 40);
+  nan_vertex.mutable_corner_vertex()->set_x(std::nan(""));
+  expect_named(nan_vertex, "corner_vertex must be finite");
   v1::CheckCaptureRequest r = WallCheck(3, 40);
   r.mutable_partition()->RemoveLast();
   expect_named(r, "partition must have 4 corners, got 3");
