@@ -503,8 +503,10 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
   }
   // The drones ended it (every live drone said done), or the time limit
   // did; the truth alone says whether it is completed.
+  // A mission the drones did not end (the time limit did) is not completed
+  // even when the truth shows everything covered: its time is the limit's.
   const bool drones_done = stats.agents_done_at_s() >= 0;
-  record.completed = failure.empty() && all_covered;
+  record.completed = failure.empty() && all_covered && drones_done;
   record.status = !failure.empty()   ? storage::MissionStatus::kFailed
                   : record.completed ? storage::MissionStatus::kCompleted
                   : drones_done ? storage::MissionStatus::kIncompleteCoverage

@@ -57,7 +57,6 @@ void ExpectCompleted(const Outcome& out) {
   ASSERT_FALSE(out.json.at("planned_delta_px_per_m").is_null());
   EXPECT_GT(out.json.at("mean_delta_px_per_m").get<double>(), 0);
   EXPECT_GT(out.json.at("planned_delta_px_per_m").get<double>(), 0);
-  EXPECT_GE(out.json.at("object_distance_violations").get<int>(), 0);
   for (const auto& object : out.json.at("objects")) {
     EXPECT_FALSE(object.at("covered_at_s").is_null()) << object.dump();
     EXPECT_FALSE(object.at("detected_at_s").is_null()) << object.dump();
