@@ -510,7 +510,7 @@ void Agent::OnCancel(DroneId from, const Cancel& m) {
 
 void Agent::OnRelease(DroneId from, const Release& m) {
   if (auto it = ledgers_.find(m.team_id); it != ledgers_.end()) {
-    MarkProgress(it->second, from, m.progress, m.skipped);
+    MarkProgress(it->second, m.progress, m.skipped);
     it->second.renewing = false;
   }
   if (team_ && team_->team.team_id == m.team_id && from != config_.id &&
@@ -585,7 +585,7 @@ void Agent::OnHeartbeat(DroneId from, const Heartbeat& m) {
   for (auto& [id, ledger] : ledgers_) {
     if (!ledger.heard_tick.contains(from) || m.team_id != id) continue;
     if (m.in_team && m.team_items > 0) ledger.holds[from] = m.team_items;
-    MarkProgress(ledger, from, m.team_progress, m.team_skipped);
+    MarkProgress(ledger, m.team_progress, m.team_skipped);
     if (!m.in_team &&
         ledger.progress < static_cast<int>(ledger.item_indices.size()) &&
         tick_ - ledger.created_tick > config_.Ticks(config_.t_c_s)) {
@@ -1480,7 +1480,13 @@ void Agent::StartFixedTeam(ObjectId id) {
   SendDecision();
 }
 
-void Agent::MarkProgress(TeamLedger& ledger, DroneId from, int progress,
+int Agent::KnownProgress(const Membership& m) {
+  int known = 0;
+  while (known < m.progress && m.known_items.contains(known)) ++known;
+  return known;
+}
+
+void Agent::MarkProgress(TeamLedger& ledger, int progress,
                          const std::vector<int>& skipped) {
   auto it = book_.find(ledger.object_id);
   const int items = static_cast<int>(ledger.item_indices.size());
@@ -1492,10 +1498,8 @@ void Agent::MarkProgress(TeamLedger& ledger, DroneId from, int progress,
       }
     }
   }
-  // Progress counts captured and given-up constellations alike; only the
-  // leader knows which were which, so only its word moves the ledger on (a
-  // member that missed a skip notice would count a given-up one captured).
-  if (ledger.members.empty() || from != ledger.members.front()) return;
+  // Reports count only constellations whose outcome the reporter knows
+  // (KnownProgress): given up ones are in `skipped`, the rest captured.
   progress = std::min(progress, items);
   if (progress <= ledger.progress) return;
   ledger.progress = progress;
@@ -1724,11 +1728,10 @@ void Agent::RunLedgers() {
     if (ledger.heard_tick.contains(config_.id)) {
       ledger.heard_tick[config_.id] = tick_;
       if (team_ && team_->team.team_id == it->first) {
-        MarkProgress(ledger, config_.id, team_->progress, team_->skipped_items);
+        MarkProgress(ledger, KnownProgress(*team_), team_->skipped_items);
         if (team_->confirmed) ledger.holds[config_.id] = team_->limit;
       } else if (last_team_id_ == it->first) {
-        MarkProgress(ledger, config_.id, last_team_progress_,
-                     last_team_skipped_);
+        MarkProgress(ledger, last_team_progress_, last_team_skipped_);
       }
     }
     if (ledger.keep > 0) {
@@ -1825,12 +1828,12 @@ void Agent::JoinTeam(const TeamAssignment& team, AuctionId auction,
 void Agent::LeaveTeam(bool announce) {
   if (!team_) return;
   if (announce && team_->confirmed) {
-    Broadcast(
-        Release{team_->team.team_id, team_->progress, team_->skipped_items},
-        /*loopback=*/team_->auctioneer == config_.id);
+    Broadcast(Release{team_->team.team_id, KnownProgress(*team_),
+                      team_->skipped_items},
+              /*loopback=*/team_->auctioneer == config_.id);
   }
   last_team_id_ = team_->team.team_id;
-  last_team_progress_ = team_->progress;
+  last_team_progress_ = KnownProgress(*team_);
   last_team_skipped_ = team_->skipped_items;
   team_.reset();
   bid_.reset();
@@ -1844,12 +1847,13 @@ bool Agent::IsLeader() const {
 void Agent::CompleteItem(bool captured, bool skipped) {
   Membership& m = *team_;
   if (skipped) m.skipped_items.push_back(m.progress);
+  if (captured || skipped) m.known_items.insert(m.progress);
   ++m.progress;
   if (captured) ++captures_;
   m.failed_attempts = 0;
   m.own_check.reset();
   m.checks.clear();
-  last_team_progress_ = m.progress;
+  last_team_progress_ = KnownProgress(m);
   m.ready.clear();
   m.leader_capture_tick = -1;
   m.scheduled.reset();
@@ -2521,7 +2525,7 @@ void Agent::MaybeHeartbeat() {
     h.velocity_mps = self_.velocity_mps;
     h.role = role_;
     h.team_id = team_ ? team_->team.team_id : last_team_id_;
-    h.team_progress = team_ ? team_->progress : last_team_progress_;
+    h.team_progress = team_ ? KnownProgress(*team_) : last_team_progress_;
     h.in_team = team_ && team_->confirmed;
     for (auto& [id, ledger] : ledgers_) {
       if (!ledger.renewing) continue;

@@ -269,6 +269,7 @@ class Agent {
     // Constellations given up (indices within the team's), as this drone
     // knows; the leader knows them all.
     std::vector<int> skipped_items;
+    std::set<int> known_items;  // captured or given up, as this drone knows
     int attempt = 0;
     int64_t leader_capture_tick = -1;
     int64_t last_capture_at_tick = -1;
@@ -335,11 +336,15 @@ class Agent {
   double OwnLoadS(ObjectId except) const;
   double EtaS(const geo::Vec3& from,
               const std::vector<OfferedItem>& items) const;
-  // A report of team progress from `from`: `skipped` (indices within the
-  // team's constellations) are marked given up whoever reports them; the
-  // progress counts only from the team's leader.
-  void MarkProgress(TeamLedger& ledger, DroneId from, int progress,
+  // A report of team progress: the first `progress` constellations are
+  // finished, `skipped` of them (indices within the team's) given up.
+  void MarkProgress(TeamLedger& ledger, int progress,
                     const std::vector<int>& skipped);
+  // The constellations of `m`'s team, from the first, whose outcome
+  // (captured or given up) this drone knows: a member that caught up with
+  // its leader past a notice it missed knows only that they are finished,
+  // not which way, and reports no further.
+  static int KnownProgress(const Membership& m);
   // Team `team` gave its constellation `item_index` up: if this drone
   // auctions it, it is planned again later.
   void NoteSkipped(TeamId team, int item_index,
