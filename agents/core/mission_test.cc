@@ -31,6 +31,14 @@ std::vector<Box> TwoBuildings() {
           Box{geo::Vec2(-35, -30), geo::Vec2(-20, -18), 9}};
 }
 
+// A capture of the south wall of TwoBuildings()'s first building (y = 10).
+bool OnTheFirstBuildingsSouthWall(DroneId, const CaptureCommand& capture) {
+  for (const geo::Vec3& corner : capture.corners_m) {
+    if (std::abs(corner.y() - 10) > 0.5) return false;
+  }
+  return true;
+}
+
 // Runs until every building is covered or `max_s` simulated seconds.
 double RunMission(FakeWorld& world, double max_s) {
   while (world.time_s() < max_s && !world.AllCovered()) world.Step();
@@ -272,13 +280,7 @@ TEST(SelfJudgedMissionTest, AWallWhoseImagesNeverPassIsNotClaimed) {
   c.object_count = 2;
   c.max_capture_attempts = 2;
   FakeWorld world(WorldOptions{}, TwoBuildings(), c, 4, 4);
-  // The south wall of the first building (y = 10).
-  world.fail_check = [](DroneId, const CaptureCommand& capture) {
-    for (const geo::Vec3& corner : capture.corners_m) {
-      if (std::abs(corner.y() - 10) > 0.5) return false;
-    }
-    return true;
-  };
+  world.fail_check = OnTheFirstBuildingsSouthWall;
   int done_ticks = 0;
   while (world.time_s() < 1500) {
     world.Step();
@@ -299,12 +301,7 @@ TEST(SelfJudgedMissionTest, LostSkipNoticesDoNotMakeAWallCovered) {
   c.object_count = 2;
   c.max_capture_attempts = 2;
   FakeWorld world(WorldOptions{}, TwoBuildings(), c, 4, 4);
-  world.fail_check = [](DroneId, const CaptureCommand& capture) {
-    for (const geo::Vec3& corner : capture.corners_m) {
-      if (std::abs(corner.y() - 10) > 0.5) return false;
-    }
-    return true;
-  };
+  world.fail_check = OnTheFirstBuildingsSouthWall;
   int dropped = 0;
   world.drop = [&](const Envelope& e, DroneId) {
     const auto* at = std::get_if<CaptureAt>(&e.payload);
