@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
 #include "storage/mission_json.h"
 #include "storage/open_store.h"
@@ -29,6 +30,18 @@ class SpoolTest : public ::testing::Test {
     setenv(kVarDirEnvVar, tc.dir().c_str(), /*overwrite=*/1);
     fs::remove_all(SpoolDir());
     conninfo_ = tc.NewDatabase();
+  }
+
+  // The one mission `store` holds (a failed assertion when it holds
+  // another number of them).
+  static absl::StatusOr<MissionRecord> OnlyMission(Store& store) {
+    absl::StatusOr<MissionPage> page = store.ListMissions(MissionFilter{});
+    if (!page.ok()) return page.status();
+    if (page->total != 1) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("expected 1 stored mission, got ", page->total));
+    }
+    return store.GetMission(page->missions[0].id);
   }
 
   int64_t StoredCount() {
@@ -64,14 +77,10 @@ TEST_F(SpoolTest, DatabaseDownThenUpStoresTheMissionOnce) {
   absl::StatusOr<std::unique_ptr<Store>> store = OpenStore(conninfo_);
   ASSERT_TRUE(store.ok()) << store.status();
   EXPECT_TRUE(SpooledFiles(SpoolDir()).empty());
-  absl::StatusOr<MissionPage> page = (*store)->ListMissions(MissionFilter{});
-  ASSERT_TRUE(page.ok()) << page.status();
-  ASSERT_EQ(page->total, 1);
-  absl::StatusOr<MissionRecord> back =
-      (*store)->GetMission(page->missions[0].id);
+  absl::StatusOr<MissionRecord> back = OnlyMission(**store);
   ASSERT_TRUE(back.ok()) << back.status();
   MissionRecord expected = record;
-  expected.id = page->missions[0].id;
+  expected.id = back->id;
   EXPECT_TRUE(*back == expected);
 
   // A second flush finds nothing to do.
@@ -115,11 +124,7 @@ TEST_F(SpoolTest, OldFormatFileIsStoredWithDefaults) {
   EXPECT_TRUE(report->rejected.empty())
       << (report->rejected.empty() ? "" : report->rejected[0]);
   EXPECT_TRUE(SpooledFiles(SpoolDir()).empty());
-  absl::StatusOr<MissionPage> page = (*store)->ListMissions(MissionFilter{});
-  ASSERT_TRUE(page.ok()) << page.status();
-  ASSERT_EQ(page->total, 1);
-  absl::StatusOr<MissionRecord> back =
-      (*store)->GetMission(page->missions[0].id);
+  absl::StatusOr<MissionRecord> back = OnlyMission(**store);
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_EQ(back->uid, uid);
   EXPECT_EQ(back->collisions, 1);
