@@ -249,4 +249,21 @@ HeightMap::Box HeightMap::ChangedSince(int64_t since) const {
   return out;
 }
 
+void HeightMap::Occupy(int ix, int iy, double top_m,
+                       std::vector<Saved>* saved) {
+  if (!Contains(ix, iy)) return;
+  const int i = Index(ix, iy);
+  saved->push_back({i, lower_m_[i], upper_m_[i]});
+  const float top = static_cast<float>(top_m);
+  lower_m_[i] = std::max(lower_m_[i], top);
+  upper_m_[i] = std::max(upper_m_[i], lower_m_[i]);
+}
+
+void HeightMap::Restore(const std::vector<Saved>& saved) {
+  for (auto it = saved.rbegin(); it != saved.rend(); ++it) {
+    lower_m_[it->index] = it->lower;
+    upper_m_[it->index] = it->upper;
+  }
+}
+
 }  // namespace simcov::agent::nav

@@ -111,6 +111,17 @@ class HeightMap {
   };
   Box ChangedSince(int64_t since) const;
 
+  // A temporary occupant for one plan (a peer hovering in the way): column
+  // (ix, iy) reads as a thing reaching up to top_m until Restore(saved).
+  // Neither changes version(). Restore in one call what was saved since
+  // the last Restore.
+  struct Saved {
+    int index = 0;
+    float lower = 0, upper = 0;
+  };
+  void Occupy(int ix, int iy, double top_m, std::vector<Saved>* saved);
+  void Restore(const std::vector<Saved>& saved);
+
  private:
   // Lowers the column's upper bound to z_m if z_m is above its returns.
   void Pass(int ix, int iy, double z_m);

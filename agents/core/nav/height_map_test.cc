@@ -324,5 +324,28 @@ TEST(HeightMapTest, SameFramesSameMap) {
   }
 }
 
+TEST(HeightMapTest, OccupyIsUndoneByRestoreAndLeavesTheVersion) {
+  HeightMap map(HeightMap::Options{});
+  for (const MapFrame& f :
+       testing::Survey({}, geo::Vec2(-10, -10), geo::Vec2(10, 10), 30)) {
+    map.Insert(f);
+  }
+  const int ix = map.CellX(2), iy = map.CellY(3);
+  const double top = map.Top(ix, iy), lower = map.Lower(ix, iy);
+  const int64_t version = map.version();
+  std::vector<HeightMap::Saved> saved;
+  map.Occupy(ix, iy, 7, &saved);
+  map.Occupy(ix, iy, 5, &saved);      // twice: the higher stays
+  map.Occupy(-100000, 0, 7, &saved);  // outside: nothing
+  EXPECT_TRUE(map.Occupied(ix, iy));
+  EXPECT_EQ(map.Lower(ix, iy), 7);
+  EXPECT_GE(map.Top(ix, iy), 7);
+  EXPECT_EQ(map.version(), version);
+  map.Restore(saved);
+  EXPECT_EQ(map.Top(ix, iy), top);
+  EXPECT_EQ(map.Lower(ix, iy), lower);
+  EXPECT_EQ(map.version(), version);
+}
+
 }  // namespace
 }  // namespace simcov::agent::nav

@@ -40,6 +40,20 @@ constexpr double kAlignedRad = 0.15;
 constexpr double kBackOffMarginM = 0.5;  // beyond the clearance
 // Of corner_deviation_m, at a turn whose outside is not clear.
 constexpr double kTightCornerFraction = 0.3;
+// Peers slower than this are planned round, within this range; they count
+// as a thing this far above their altitude, m.
+constexpr double kStillPeerMps = 0.5;
+constexpr double kPeerPlanRangeM = 40;
+constexpr double kPeerTopM = 1;
+// A drone on its way held this slow (by ORCA, behind a peer) for this long
+// plans again (round the peer).
+constexpr double kStallMps = 0.2;
+constexpr double kStallS = 1.5;
+// The peer it is held behind is gone round this near (beyond the discs'
+// reach plus the margin), in steps of this angle, rad.
+constexpr double kDetourReachM = 6;
+constexpr double kDetourMarginM = 1;
+constexpr double kDetourStepRad = M_PI / 6;
 
 double Wrap(double a) {
   a = std::remainder(a, 2 * M_PI);
@@ -84,6 +98,8 @@ std::string_view NavStatusName(NavStatus status) {
       return "goal_blocked";
     case NavStatus::kBackingOff:
       return "backing_off";
+    case NavStatus::kSteering:
+      return "steering";
   }
   return "unknown";
 }
@@ -183,6 +199,7 @@ NavSetpoint Navigator::Step(double time_s, const geo::Vec3& position_m,
                             const std::optional<NavGoal>& goal,
                             const std::vector<NavPeer>& peers) {
   now_s_ = time_s;
+  peers_ = peers;
   map_.CarveBody(position_m, options_.body_radius_m);
   if (!goal) {
     goal_.reset();
@@ -208,7 +225,18 @@ NavSetpoint Navigator::Step(double time_s, const geo::Vec3& position_m,
       arrived_ = false;
     }
     goal_ = goal;
-    MaybeReplan(position_m, yaw_rad);
+    if (stall_since_s_ >= 0 && now_s_ - stall_since_s_ >= kStallS) {
+      stall_since_s_ = -1;
+      if (!PlanDetour(position_m)) {
+        // Held still on the path by the map itself (a turn cut too near a
+        // wall): plan from where the drone is, backing off first if it
+        // has to.
+        mode_ = Mode::kIdle;
+        Replan(position_m, yaw_rad);
+      }
+    } else {
+      MaybeReplan(position_m, yaw_rad);
+    }
   }
   Command c;
   switch (mode_) {
@@ -227,7 +255,14 @@ NavSetpoint Navigator::Step(double time_s, const geo::Vec3& position_m,
       c = Hover(position_m, yaw_rad, hover_status_);
       break;
   }
-  return Finish(position_m, velocity_mps, c, peers);
+  const NavSetpoint out = Finish(position_m, velocity_mps, c, peers);
+  if (status_ == NavStatus::kEnRoute && out.velocity_mps.norm() < kStallMps &&
+      velocity_mps.norm() < kStallMps) {
+    if (stall_since_s_ < 0) stall_since_s_ = now_s_;
+  } else {
+    stall_since_s_ = -1;
+  }
+  return out;
 }
 
 void Navigator::Replan(const geo::Vec3& p, double yaw) {
@@ -245,8 +280,7 @@ void Navigator::Replan(const geo::Vec3& p, double yaw) {
     }
   }
   const geo::Vec3& goal = goal_->position_m;
-  const PlanResult known = PlanPath(map_, start, goal, options_.planner);
-  ++plans_;
+  const PlanResult known = Plan(start, goal, options_.planner);
   last_plan_ = known.status;
   auto take = [&](const PlanResult& r, bool optimistic) {
     path_.assign(1, start);
@@ -262,8 +296,7 @@ void Navigator::Replan(const geo::Vec3& p, double yaw) {
     const double straight = (goal - start).head<2>().norm();
     if (looking_s_ < kShortcutWaitS &&
         known.length_m > kDetourFactor * straight + kDetourM) {
-      const PlanResult seen = PlanPath(map_, start, goal, optimistic_);
-      ++plans_;
+      const PlanResult seen = Plan(start, goal, optimistic_);
       if (seen.status == PlanStatus::kFound &&
           known.length_m > kDetourFactor * seen.length_m + kDetourM) {
         take(seen, true);
@@ -293,8 +326,7 @@ void Navigator::Replan(const geo::Vec3& p, double yaw) {
   }
   // Is the way only unseen? Unknown columns taken at their highest return
   // (the start is clear under the stricter rule, so it is under this one).
-  const PlanResult seen = PlanPath(map_, start, goal, optimistic_);
-  ++plans_;
+  const PlanResult seen = Plan(start, goal, optimistic_);
   switch (seen.status) {
     case PlanStatus::kFound:
       take(seen, true);
@@ -312,23 +344,200 @@ void Navigator::Replan(const geo::Vec3& p, double yaw) {
   }
 }
 
+PlanResult Navigator::Plan(const geo::Vec3& start, const geo::Vec3& goal,
+                           const PlannerOptions& o) {
+  // Peers hovering in the way (at their viewpoints, waiting) are gone
+  // round rather than pushed past: ORCA alone would stop the drone behind
+  // a peer that does not move. Not those near the start or the goal (a
+  // neighbouring viewpoint's holder), and only while a path around them
+  // exists.
+  std::vector<HeightMap::Saved> saved;
+  const double keep = o.clearance_m + map_.cell_m();
+  for (const NavPeer& n : peers_) {
+    const geo::Vec2 q = n.position_m.head<2>();
+    if (n.velocity_mps.norm() > kStillPeerMps ||
+        (q - start.head<2>()).norm() < keep ||
+        (q - goal.head<2>()).norm() < keep ||
+        (q - start.head<2>()).norm() > kPeerPlanRangeM) {
+      continue;
+    }
+    map_.Occupy(map_.CellX(q.x()), map_.CellY(q.y()),
+                n.position_m.z() + kPeerTopM, &saved);
+  }
+  PlanResult r = PlanPath(map_, start, goal, o);
+  ++plans_;
+  if (!saved.empty()) {
+    map_.Restore(saved);
+    if (r.status != PlanStatus::kFound) {
+      r = PlanPath(map_, start, goal, o);
+      ++plans_;
+    }
+  }
+  return r;
+}
+
+bool Navigator::PlanDetour(const geo::Vec3& p) {
+  // The still peer nearest the drone that holds it back.
+  const NavPeer* block = nullptr;
+  double nearest = 2 * options_.orca.radius_m + kDetourReachM;
+  for (const NavPeer& n : peers_) {
+    const double d = (n.position_m - p).head<2>().norm();
+    if (n.velocity_mps.norm() <= kStillPeerMps && d < nearest &&
+        std::abs(n.position_m.z() - p.z()) < options_.orca.vertical_clear_m) {
+      nearest = d;
+      block = &n;
+    }
+  }
+  if (!block || !goal_) return false;
+  // One far from the goal is planned round as a thing (Plan); the circle
+  // is for the one beside the goal (a neighbouring viewpoint's holder).
+  if ((block->position_m - goal_->position_m).head<2>().norm() >=
+      options_.planner.clearance_m + map_.cell_m()) {
+    return false;
+  }
+  // Round it on a circle the discs clear, in the direction whose points
+  // and chords the map shows clear (the shorter if both are), then on to
+  // the goal.
+  const geo::Vec2 q = block->position_m.head<2>();
+  const double radius = 2 * options_.orca.radius_m + kDetourMarginM;
+  const geo::Vec3& goal = goal_->position_m;
+  const double a0 = Heading(p.head<2>() - q);
+  const double a1 = Heading(goal.head<2>() - q);
+  std::optional<std::vector<geo::Vec3>> best;
+  for (const double sign : {1.0, -1.0}) {
+    double sweep = Wrap(a1 - a0);
+    if (sweep * sign < 0) sweep += sign * 2 * M_PI;
+    const int steps = std::max(
+        1, static_cast<int>(std::ceil(std::abs(sweep) / kDetourStepRad)));
+    std::vector<geo::Vec3> path = {p};
+    bool ok = true;
+    for (int i = 1; i <= steps && ok; ++i) {
+      const double a = a0 + sweep * i / steps;
+      const geo::Vec3 c =
+          At(q + radius * geo::Vec2(std::cos(a), std::sin(a)), p.z());
+      ok = IsClear(map_, c, p, options_.planner) &&
+           SegmentClear(map_, path.back(), c, p, options_.planner);
+      for (const NavPeer& n : peers_) {
+        if (&n != block &&
+            (n.position_m - c).head<2>().norm() < 2 * options_.orca.radius_m) {
+          ok = false;
+        }
+      }
+      path.push_back(c);
+    }
+    if (!ok) continue;
+    const PlanResult rest = PlanPath(map_, path.back(), goal, options_.planner);
+    ++plans_;
+    if (rest.status != PlanStatus::kFound) continue;
+    path.insert(path.end(), rest.waypoints_m.begin(), rest.waypoints_m.end());
+    if (!best || path.size() < best->size()) {
+      best = std::move(path);
+    }
+  }
+  if (!best) return false;
+  path_ = std::move(*best);
+  leg_ = 0;
+  mode_ = Mode::kFollow;
+  path_optimistic_ = false;
+  path_unknown_ = false;
+  plan_time_s_ = now_s_;
+  planned_version_ = plan_version_ = map_.version();
+  arrived_ = false;
+  return true;
+}
+
 bool Navigator::SeenNear(const geo::Vec3& p) const {
   const double c = options_.planner.clearance_m;
-  const double bound =
-      std::max(map_.options().ground_m, p.z() - options_.planner.clearance_m);
-  const int x0 = map_.CellX(p.x() - c), x1 = map_.CellX(p.x() + c);
-  const int y0 = map_.CellY(p.y() - c), y1 = map_.CellY(p.y() + c);
+  return SeenDistance(p, c) < c;
+}
+
+double Navigator::SeenDistance(const geo::Vec3& p, double radius_m) const {
+  const double c = options_.planner.clearance_m;
+  const double bound = std::max(map_.options().ground_m, p.z() - c);
+  const int x0 = map_.CellX(p.x() - radius_m);
+  const int x1 = map_.CellX(p.x() + radius_m);
+  const int y0 = map_.CellY(p.y() - radius_m);
+  const int y1 = map_.CellY(p.y() + radius_m);
   const double half = map_.cell_m() / 2;
+  double best2 = radius_m * radius_m;
   for (int iy = y0; iy <= y1; ++iy) {
     for (int ix = x0; ix <= x1; ++ix) {
       if (!(map_.Lower(ix, iy) > bound)) continue;
       const geo::Vec2 d = (map_.CellCenter(ix, iy) - p.head<2>()).cwiseAbs();
       const double ex = std::max(0.0, d.x() - half);
       const double ey = std::max(0.0, d.y() - half);
-      if (ex * ex + ey * ey < c * c) return true;
+      best2 = std::min(best2, ex * ex + ey * ey);
     }
   }
-  return false;
+  return std::sqrt(best2);
+}
+
+double Navigator::HoldVerticalForPeers(
+    const geo::Vec3& p, double vz, const std::vector<NavPeer>& peers) const {
+  if (vz == 0) return vz;
+  for (const NavPeer& n : peers) {
+    const double dz = n.position_m.z() - p.z();
+    if ((n.position_m - p).head<2>().norm() < 2 * options_.orca.radius_m &&
+        dz * vz > 0 &&
+        std::abs(dz) < options_.orca.vertical_clear_m + kPeerVerticalMarginM) {
+      return 0;  // do not climb or descend onto a peer
+    }
+  }
+  return vz;
+}
+
+NavSetpoint Navigator::Steer(double time_s, const geo::Vec3& position_m,
+                             const geo::Vec3& velocity_mps,
+                             const geo::Vec3& desired_mps, double yaw_rad,
+                             double pitch_rad,
+                             const std::vector<NavPeer>& peers) {
+  now_s_ = time_s;
+  map_.CarveBody(position_m, options_.body_radius_m);
+  goal_.reset();
+  mode_ = Mode::kIdle;
+  path_.clear();
+  arrived_ = false;
+  const geo::Vec3& p = position_m;
+  std::vector<OrcaPeer> others;
+  others.reserve(peers.size());
+  for (const NavPeer& n : peers) {
+    others.push_back({n.position_m, n.velocity_mps});
+  }
+  geo::Vec2 h = OrcaVelocity(p, velocity_mps.head<2>(), desired_mps.head<2>(),
+                             others, options_.orca);
+  const double c = options_.planner.clearance_m;
+  const double search = c + StopDistance(options_.orca.max_speed_mps);
+  const double now_clear = std::min(c, SeenDistance(p, search));
+  const double speed = h.norm();
+  if (speed > 1e-3) {
+    const geo::Vec2 dir = h / speed;
+    auto fine = [&](double s) {
+      const geo::Vec3 q = p + At(dir * StopDistance(s), 0);
+      return SeenDistance(q, search) >= now_clear - 1e-9;
+    };
+    if (!fine(speed)) {
+      double lo = 0, hi = speed;
+      for (int i = 0; i < 6; ++i) {
+        const double mid = (lo + hi) / 2;
+        (fine(mid) ? lo : hi) = mid;
+      }
+      h = dir * lo;
+    }
+  }
+  double vz = HoldVerticalForPeers(p, desired_mps.z(), peers);
+  if (vz < 0) {
+    const geo::Vec3 q =
+        p - geo::Vec3(0, 0,
+                      vz * vz / (2 * options_.brake_accel_mps2) +
+                          -vz * options_.tick_s + options_.stop_margin_m);
+    if (SeenDistance(q, c) < std::min(c, SeenDistance(p, c))) vz = 0;
+  }
+  status_ = NavStatus::kSteering;
+  NavSetpoint out;
+  out.velocity_mps = At(h, vz);
+  out.yaw_rad = Wrap(yaw_rad);
+  out.pitch_rad = pitch_rad;
+  return out;
 }
 
 void Navigator::MaybeReplan(const geo::Vec3& p, double yaw) {
@@ -817,18 +1026,7 @@ NavSetpoint Navigator::Finish(const geo::Vec3& p, const geo::Vec3& v, Command c,
       }
     }
   }
-  double vz = c.velocity_mps.z();
-  if (vz != 0) {
-    for (const NavPeer& n : peers) {
-      const double dz = n.position_m.z() - p.z();
-      if ((n.position_m - p).head<2>().norm() < 2 * options_.orca.radius_m &&
-          dz * vz > 0 &&
-          std::abs(dz) <
-              options_.orca.vertical_clear_m + kPeerVerticalMarginM) {
-        vz = 0;  // do not climb or descend onto a peer
-      }
-    }
-  }
+  const double vz = HoldVerticalForPeers(p, c.velocity_mps.z(), peers);
   status_ = c.status;
   NavSetpoint out;
   out.velocity_mps = At(h, vz);

@@ -118,6 +118,7 @@ enum class NavStatus {
   kNoPath,       // no way to the goal on the map: hovering
   kGoalBlocked,  // the goal itself is not clear on the map: hovering
   kBackingOff,   // too near something seen: moving to the nearest clear point
+  kSteering,     // the caller's own velocity (Steer), made safe
 };
 std::string_view NavStatusName(NavStatus status);
 
@@ -150,6 +151,18 @@ class Navigator {
                    const geo::Vec3& velocity_mps, double yaw_rad,
                    const std::optional<NavGoal>& goal,
                    const std::vector<NavPeer>& peers);
+
+  // One control tick of a manoeuvre of the caller's own (wall following,
+  // an ascent, a hover): `desired_mps` made safe. ORCA among peers as in
+  // Step; the horizontal motion may not bring the drone, at its stopping
+  // distance, nearer than the clearance to a return seen on the map (nor
+  // nearer than it is, when it is already), and a descent stops above a
+  // seen top within the clearance. Unknown space is not held against it:
+  // such a manoeuvre looks where it goes. Drops any goal.
+  NavSetpoint Steer(double time_s, const geo::Vec3& position_m,
+                    const geo::Vec3& velocity_mps, const geo::Vec3& desired_mps,
+                    double yaw_rad, double pitch_rad,
+                    const std::vector<NavPeer>& peers);
 
   NavStatus status() const { return status_; }
   // Outcome of the last plan under the planner's known-free rule.
@@ -185,6 +198,12 @@ class Navigator {
   };
 
   void Replan(const geo::Vec3& p, double yaw);
+  // Held behind a still peer: a path round it, on a circle the two discs
+  // clear, then on to the goal; false when there is none.
+  bool PlanDetour(const geo::Vec3& p);
+  // PlanPath with peers hovering in the way as things to go round.
+  PlanResult Plan(const geo::Vec3& start, const geo::Vec3& goal,
+                  const PlannerOptions& o);
   void MaybeReplan(const geo::Vec3& p, double yaw);
   bool PathStillClear(const geo::Vec3& p);
   Command Follow(const geo::Vec3& p, const geo::Vec3& v, double yaw);
@@ -215,6 +234,12 @@ class Navigator {
   // Whether a return (not only an upper bound) was seen within the
   // clearance of `p` above its clearance floor.
   bool SeenNear(const geo::Vec3& p) const;
+  // Horizontal distance from `p` to the nearest column with a return above
+  // its clearance floor, up to `radius_m` (radius_m when there is none).
+  double SeenDistance(const geo::Vec3& p, double radius_m) const;
+  // `vz` (m/s), or 0 when it climbs or descends onto a peer.
+  double HoldVerticalForPeers(const geo::Vec3& p, double vz,
+                              const std::vector<NavPeer>& peers) const;
 
   NavigatorOptions options_;
   PlannerOptions optimistic_;  // unknown taken at its highest return
@@ -244,6 +269,8 @@ class Navigator {
   std::optional<geo::Vec3> backoff_target_;
   double looking_s_ = 0;  // kLooking on a path, for the current goal
   int64_t plans_ = 0;
+  std::vector<NavPeer> peers_;  // this tick's
+  double stall_since_s_ = -1;   // en route but held still since (-1: not)
 };
 
 }  // namespace simcov::agent::nav

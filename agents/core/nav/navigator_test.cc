@@ -676,6 +676,87 @@ TEST(NavigatorTest, BacksOffFromAWallItStartsTooNear) {
   EXPECT_GE(f.min_scene_m, 2.0 - 1e-6);
 }
 
+TEST(NavigatorTest, GoesRoundAPeerHoldingTheViewpointBesideItsOwn) {
+  // A teammate holds the viewpoint 4 m short of this drone's own; a wall
+  // 8 m west of it leaves no room to pass between (3.5 m from each): the
+  // drone, held behind the peer by ORCA, goes round it on the open side.
+  const std::vector<Prism> scene = {testing::Box(15, 10, 30, 22, 12)};
+  std::vector<Flight> flights;
+  flights.emplace_back(At({34, 0, 6}, M_PI / 2), Hold({38, 18, 6}, M_PI));
+  flights.emplace_back(At({38, 14, 6}, M_PI), Hold({38, 14, 6}, M_PI));
+  const RunResult r = Fly(scene, &flights, 120);
+  DumpAll(flights);
+  std::printf("[ round a holder ] min separation %.2f m\n", r.min_separation_m);
+  for (const Flight& f : flights) {
+    std::printf("  %s\n", Report(f).c_str());
+    EXPECT_LT(f.arrival_s, 120);
+    EXPECT_GE(f.min_scene_m, kViolationM);
+  }
+  EXPECT_GE(r.min_separation_m, kViolationM);
+}
+
+TEST(NavigatorTest, PlansRoundAStillPeerInTheWay) {
+  // A peer hovering on the straight way, far from both ends: the plan goes
+  // round it instead of leaving ORCA to push past.
+  Navigator nav(Options());
+  for (const MapFrame& f :
+       testing::Survey({}, geo::Vec2(-40, -40), geo::Vec2(40, 40), 30)) {
+    nav.OnFrame(f);
+  }
+  const std::vector<NavPeer> peers = {{geo::Vec3(0, 0, 6), geo::Vec3::Zero()}};
+  nav.Step(0, {-20, 0, 6}, geo::Vec3::Zero(), 0, Hold({20, 0, 6}), peers);
+  ASSERT_GE(nav.path().size(), 3u);
+  double nearest = kInf;
+  for (size_t i = 0; i + 1 < nav.path().size(); ++i) {
+    const geo::Vec2 a = nav.path()[i].head<2>(),
+                    b = nav.path()[i + 1].head<2>();
+    const geo::Vec2 ab = b - a;
+    const double t =
+        std::clamp(-a.dot(ab) / std::max(ab.squaredNorm(), 1e-9), 0.0, 1.0);
+    nearest = std::min(nearest, (a + t * ab).norm());
+  }
+  EXPECT_GE(nearest, Options().planner.clearance_m);
+  // The map itself is left as it was: nothing stands there.
+  EXPECT_TRUE(nav.ViewpointFits({0, 0, 6}));
+}
+
+TEST(NavigatorTest, SteerKeepsAManoeuvreOffSeenWallsAndPeers) {
+  Navigator nav(Options());
+  const std::vector<Prism> scene = {testing::Box(8, -20, 12, 20, 15),
+                                    testing::Box(-30, -30, -22, -22, 4)};
+  for (const MapFrame& f :
+       testing::Survey(scene, geo::Vec2(-40, -40), geo::Vec2(40, 40), 30)) {
+    nav.OnFrame(f);
+  }
+  const geo::Vec3 p(3.5, 0, 6);  // 4.5 m from the wall
+  NavSetpoint sp = nav.Steer(0, p, geo::Vec3::Zero(), {2, 0, 0}, 0, 0, {});
+  EXPECT_EQ(nav.status(), NavStatus::kSteering);
+  EXPECT_LT(sp.velocity_mps.x(), 2);  // would stop within the clearance
+  EXPECT_NEAR(
+      nav.Steer(0, p, geo::Vec3::Zero(), {0, 2, 0}, 0, 0, {}).velocity_mps.y(),
+      2, 1e-6);  // along the wall
+  EXPECT_NEAR(
+      nav.Steer(0, p, geo::Vec3::Zero(), {-2, 0, 0}, 0, 0, {}).velocity_mps.x(),
+      -2, 1e-6);  // away from it
+  // Unseen space does not hold it back (a fresh map).
+  Navigator fresh(Options());
+  EXPECT_NEAR(fresh.Steer(0, p, geo::Vec3::Zero(), {2, 0, 0}, 0, 0, {})
+                  .velocity_mps.x(),
+              2, 1e-6);
+  // A descent onto a seen roof stops above it; beside it, it goes on.
+  EXPECT_EQ(nav.Steer(0, {-26, -26, 8}, geo::Vec3::Zero(), {0, 0, -1}, 0, 0, {})
+                .velocity_mps.z(),
+            0);
+  EXPECT_EQ(nav.Steer(0, {-10, -26, 8}, geo::Vec3::Zero(), {0, 0, -1}, 0, 0, {})
+                .velocity_mps.z(),
+            -1);
+  // ORCA parts it from a peer it overlaps, and the goal is dropped.
+  sp = nav.Steer(0, {0, 0, 6}, geo::Vec3::Zero(), {2, 0, 0}, 0, 0,
+                 {{geo::Vec3(2.5, 0, 6), geo::Vec3::Zero()}});
+  EXPECT_LT(sp.velocity_mps.x(), 0);
+  EXPECT_TRUE(nav.path().empty());
+}
+
 TEST(NavigatorTest, ViewpointFitsOnlyWhereEverythingAroundIsSeen) {
   Navigator nav(Options());
   EXPECT_FALSE(nav.ViewpointFits({-15.7, 0.5, 6}));  // nothing seen yet
