@@ -10,7 +10,7 @@ add_library(simcov_agent_core
   explored_map.cc
   explorer.cc
   navigation.cc
-  navigator.cc
+  motion.cc
   observer.cc
   plan_refinement.cc
   role_machine.cc
@@ -18,7 +18,8 @@ add_library(simcov_agent_core
 )
 add_library(simcov::agent_core ALIAS simcov_agent_core)
 target_link_libraries(simcov_agent_core
-  PUBLIC simcov::geometry Eigen3::Eigen absl::status absl::statusor
+  PUBLIC simcov::geometry simcov::agent_nav Eigen3::Eigen absl::status
+         absl::statusor
   PRIVATE absl::strings)
 
 simcov_add_test(agent_core_explorer_test SOURCES explorer_test.cc
@@ -33,17 +34,17 @@ simcov_add_test(agent_core_allocation_test SOURCES allocation_test.cc
                 LIBS simcov::agent_core)
 simcov_add_test(agent_core_protocol_test
                 SOURCES protocol_test.cc fake_world_test_util.cc
-                LIBS simcov::agent_core)
+                LIBS simcov::agent_core simcov::agent_nav_testing)
 simcov_add_test(agent_core_mission_test
                 SOURCES mission_test.cc fake_world_test_util.cc
-                LIBS simcov::agent_core)
+                LIBS simcov::agent_core simcov::agent_nav_testing)
 simcov_add_test(agent_core_agent_trace_test
                 SOURCES agent_trace_test.cc fake_world_test_util.cc
-                LIBS simcov::agent_core)
+                LIBS simcov::agent_core simcov::agent_nav_testing)
 simcov_add_test(agent_core_role_machine_test SOURCES role_machine_test.cc
                 LIBS simcov::agent_core)
-simcov_add_test(agent_core_navigator_test SOURCES navigator_test.cc
-                LIBS simcov::agent_core)
+simcov_add_test(agent_core_motion_test SOURCES motion_test.cc
+                LIBS simcov::agent_core simcov::agent_nav_testing)
 simcov_add_test(agent_core_observer_test SOURCES observer_test.cc
                 LIBS simcov::agent_core)
 simcov_add_test(agent_core_team_member_test SOURCES team_member_test.cc

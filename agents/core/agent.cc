@@ -29,7 +29,7 @@ TickOutput Agent::Step(const TickInput& in) {
   ctx_.tick = in.tick;
   ctx_.self = in.self;
   if (!ctx_.self.alive) {
-    ctx_.out->setpoint = nav_.Hover();
+    ctx_.out->setpoint = motion_.Hover();
     ctx_.out = nullptr;
     return out;
   }
@@ -111,20 +111,13 @@ void Agent::HandlePerception(const PerceptionResult& p) {
     view.range_m = config_.camera_range_m;
     explored_.MarkView(view);
   }
-  // A drone in a team (or an FP follower) records what it sees of
-  // buildings nobody has modelled, to keep clear of them.
-  const bool follower = config_.variant == Variant::kFP &&
-                        !FpTeam(config_).empty() &&
-                        FpLeader(config_) != config_.id;
-  const bool record =
-      roles_.role() == Role::kCover || member_.in_team() || follower;
+  if (p.map_frame) motion_.OnFrame(*p.map_frame);
   std::vector<const Detection*> objects;
   for (const Detection& d : p.detections) {
     if (d.distance_m > config_.detection_range_m ||
         d.pixel_count < config_.min_detection_pixels) {
       continue;
     }
-    if (record) nav_.RecordUnmodelled(d);
     if (d.cls == DetectionClass::kObject) objects.push_back(&d);
   }
   std::sort(objects.begin(), objects.end(),
@@ -207,25 +200,21 @@ void Agent::Behave() {
   }
   if (roles_.role() == Role::kAuction) {
     // The auctioneer waits for bids and acknowledgments.
-    ctx_.out->setpoint = nav_.HoverAtCruise();
+    ctx_.out->setpoint = motion_.HoverAtCruise();
     return;
   }
   if (config_.variant == Variant::kFP && !FpTeam(config_).empty() &&
       FpLeader(config_) != config_.id) {
-    ctx_.out->setpoint = nav_.FollowLeader();
+    ctx_.out->setpoint = motion_.FollowLeader();
     return;
   }
-  ctx_.out->setpoint = nav_.Explore();
+  ctx_.out->setpoint = motion_.Explore();
 }
 
 void Agent::MaybeHeartbeat() {
-  const bool fp_leader = config_.variant == Variant::kFP && config_.k > 1 &&
-                         FpLeader(config_) == config_.id;
-  // Drones flying in a team share their positions four times as often, so
-  // that teammates converging on neighbouring viewpoints keep apart.
-  const double period_s = fp_leader || member_.in_team()
-                              ? config_.message_period_s / 4
-                              : config_.message_period_s;
+  // Every drone shares its state four times per message period, so that
+  // peers' avoidance (ORCA) works on positions at most a quarter of it old.
+  const double period_s = config_.message_period_s / 4;
   if (ctx_.tick - last_heartbeat_tick_ >= config_.Ticks(period_s)) {
     Heartbeat h;
     h.position_m = ctx_.self.position_m;

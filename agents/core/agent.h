@@ -28,7 +28,7 @@
 #include "agents/core/config.h"
 #include "agents/core/explored_map.h"
 #include "agents/core/messages.h"
-#include "agents/core/navigator.h"
+#include "agents/core/motion.h"
 #include "agents/core/observer.h"
 #include "agents/core/role_machine.h"
 #include "agents/core/team_member.h"
@@ -71,7 +71,9 @@ class Agent : private Observer::Host,
   // Fraction of the area this drone knows to be seen (explored end only).
   double explored_fraction() const { return explored_.Fraction(); }
   // Where the drone last planned to fly to (for logs), m.
-  const geo::Vec3& nav_target() const { return nav_.target(); }
+  const geo::Vec3& nav_target() const { return motion_.target(); }
+  nav::NavStatus nav_status() const { return motion_.status(); }
+  const Motion& motion() const { return motion_; }
   int64_t tick() const { return ctx_.tick; }
   const DroneState& state() const { return ctx_.self; }
 
@@ -111,10 +113,10 @@ class Agent : private Observer::Host,
   RoleMachine roles_{config_, [this] { return CurrentActivity(); }};
   // With the explored end: the ground this drone and its peers have seen.
   ExploredMap explored_;
-  Navigator nav_{ctx_};
-  Observer observer_{ctx_, roles_, nav_, *this};
-  TeamMember member_{ctx_, roles_, nav_, *this};
-  Auctioneer auctioneer_{ctx_, roles_, nav_, *this};
+  Motion motion_{ctx_};
+  Observer observer_{ctx_, roles_, motion_, *this};
+  TeamMember member_{ctx_, roles_, motion_, *this};
+  Auctioneer auctioneer_{ctx_, roles_, motion_, *this};
   int64_t last_heartbeat_tick_ = -1000000;
   int64_t last_announce_tick_ = -1000000;
   int64_t last_perceive_tick_ = -1000000;

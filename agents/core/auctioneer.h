@@ -23,7 +23,7 @@
 #include "agents/core/agent_context.h"
 #include "agents/core/allocation.h"
 #include "agents/core/messages.h"
-#include "agents/core/navigator.h"
+#include "agents/core/motion.h"
 #include "agents/core/role_machine.h"
 #include "agents/core/team_member.h"
 #include "agents/core/types.h"
@@ -46,7 +46,7 @@ class Auctioneer {
   };
 
   // All must outlive the auctioneer.
-  Auctioneer(AgentContext& ctx, RoleMachine& roles, Navigator& nav, Host& host);
+  Auctioneer(AgentContext& ctx, RoleMachine& roles, Motion& motion, Host& host);
 
   bool auctioning() const { return auction_.has_value(); }
   // Objects in the book (own, with constellations not yet known to be
@@ -186,7 +186,7 @@ class Auctioneer {
   AgentContext& ctx_;
   const Config& config_;
   RoleMachine& roles_;
-  Navigator& nav_;
+  Motion& motion_;
   Host& host_;
 
   int64_t next_auction_seq_ = 1;

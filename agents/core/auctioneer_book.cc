@@ -27,6 +27,12 @@ constexpr int kMaxSeenPointsPerObject = 256;
 // Given-up constellations of an object are planned again at most this often.
 constexpr int kMaxReplans = 2;
 
+// A plan keeps clear of what the map shows this far beyond the object's
+// footprint (viewpoints lie up to some 50 m off a wall), m; at most this
+// many such things, nearest first.
+constexpr double kSeenAroundM = 60;
+constexpr size_t kMaxSeenAround = 96;
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -142,6 +148,19 @@ ComputeRequest Auctioneer::MakeComputeRequest(RequestId request, ObjectId id,
   for (const auto& [other, k] : ctx_.known) {
     if (k.model && added.insert(other).second) r.others.push_back(*k.model);
   }
+  // And everything this drone's own map shows standing around it (other
+  // buildings nobody announced, obstacles), but the object itself.
+  geo::Vec2 center = geo::Vec2::Zero();
+  double reach_m = 0;
+  for (const geo::Vec2& p : model.footprint) center += p;
+  if (!model.footprint.empty()) center /= model.footprint.size();
+  for (const geo::Vec2& p : model.footprint) {
+    reach_m = std::max(reach_m, (p - center).norm());
+  }
+  std::vector<geo::ObjectModel> seen =
+      motion_.SeenAround(center, reach_m + kSeenAroundM, model.footprint);
+  if (seen.size() > kMaxSeenAround) seen.resize(kMaxSeenAround);
+  for (geo::ObjectModel& m : seen) r.others.push_back(std::move(m));
   return r;
 }
 
@@ -261,7 +280,7 @@ void Auctioneer::AdoptOrphans() {
     if (!k.model) {
       // Observed by a drone that failed before abstracting it: forget it so
       // that it is detected and observed again.
-      nav_.ForgetFootprint(id);
+      motion_.ForgetFootprint(id);
       it = ctx_.known.erase(it);
       continue;
     }

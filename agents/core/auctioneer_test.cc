@@ -122,7 +122,7 @@ struct Harness {
   AgentContext ctx;
   FakeHost host;
   RoleMachine roles;
-  Navigator nav;
+  Motion nav;
   Auctioneer auctioneer;
 };
 

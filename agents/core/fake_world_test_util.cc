@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "agents/core/nav/testing/synthetic_frames.h"
+
 namespace simcov::agent::testing {
 namespace {
 
@@ -251,6 +253,24 @@ PerceptionResult FakeWorld::Perceive(DroneId id) const {
     if (!b.obstacle) det.points_m = std::move(hits);  // as perception does
     r.detections.push_back(det);
   }
+  // The depth frame's map points, as perception gives them: the camera at
+  // the pitch the drone commanded, every fourth pixel.
+  std::vector<nav::testing::Prism> scene;
+  scene.reserve(boxes_.size());
+  for (const Box& b : boxes_) {
+    scene.push_back(nav::testing::Box(b.min_m.x(), b.min_m.y(), b.max_m.x(),
+                                      b.max_m.y(), b.height_m));
+  }
+  double map_pitch = 0;
+  if (auto it = setpoints_.find(id); it != setpoints_.end()) {
+    map_pitch = it->second.camera_pitch_rad;
+  }
+  r.map_frame = nav::testing::Render(
+      scene,
+      {.position_m = s.position_m,
+       .yaw_rad = s.yaw_rad,
+       .pitch_rad = map_pitch},
+      {.max_range_m = options_.camera_range_m, .stride_px = 4}, tick_);
   return r;
 }
 

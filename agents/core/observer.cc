@@ -9,15 +9,16 @@ namespace {
 // The ascent ends when the object's visible face lies this far below the
 // camera for three frames: the camera looks over the roof, m.
 constexpr double kRoofClearanceM = 1.0;
-// An observer this far above the cruise altitude comes down before it
-// closes in on the object, m.
-constexpr double kObserveDescendFirstM = 1.0;
 
 }  // namespace
 
-Observer::Observer(AgentContext& ctx, RoleMachine& roles, Navigator& nav,
+Observer::Observer(AgentContext& ctx, RoleMachine& roles, Motion& motion,
                    Host& host)
-    : ctx_(ctx), config_(ctx.config), roles_(roles), nav_(nav), host_(host) {}
+    : ctx_(ctx),
+      config_(ctx.config),
+      roles_(roles),
+      motion_(motion),
+      host_(host) {}
 
 std::optional<ObjectId> Observer::object_id() const {
   if (!observation_) return std::nullopt;
@@ -93,8 +94,8 @@ void Observer::OnAbstractResult(const AbstractResult& r) {
   k.has_model = true;
   k.model = r.model;
   Extent(r.model.footprint, k.center_m, k.radius_m);
-  nav_.SetFootprint(observation_->object_id, r.model.footprint,
-                    r.model.height_m);
+  motion_.SetFootprint(observation_->object_id, r.model.footprint,
+                       r.model.height_m);
   AnnounceOwn(/*withdrawn=*/false);
   observation_->phase = Phase::kCompute;
   observation_->request_id = 0;
@@ -188,7 +189,7 @@ void Observer::OnAnnouncement(DroneId from, const ObjectAnnouncement& m) {
   if (m.model) {
     k.has_model = true;
     k.model = m.model;
-    nav_.SetFootprint(m.object_id, m.model->footprint, m.model->height_m);
+    motion_.SetFootprint(m.object_id, m.model->footprint, m.model->height_m);
   }
   // One object is observed once: the earlier detection keeps it.
   if (observation_ && observation_->object_id != m.object_id) {
@@ -220,7 +221,7 @@ void Observer::Step() {
     case Phase::kApproach: {
       if (seen_ago_s > 3) {  // lost it before reaching it
         Abandon();
-        sp = nav_.Hover();
+        sp = motion_.Hover();
         return;
       }
       const double gap = o.distance_m - config_.wall_distance_m;
@@ -233,14 +234,6 @@ void Observer::Step() {
       v.head<2>() = u * Clamp(0.8 * gap, -config_.follow_speed_mps,
                               config_.cruise_speed_mps);
       v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
-      // With keep_clear_of_seen_surfaces: found while coming down from
-      // above (after a roof constellation), the object may be lower than
-      // the drone; closing in while descending meets its roof edge. Come
-      // down first (where the drone is, as it was doing), then close in.
-      if (config_.keep_clear_of_seen_surfaces && gap > 0 &&
-          z_err < -kObserveDescendFirstM) {
-        v.head<2>().setZero();
-      }
       break;
     }
     case Phase::kCircle: {
@@ -275,7 +268,7 @@ void Observer::Step() {
       // its own height: the object is gone from view, or only its roof and
       // the wall below are seen. The horizontal position stays where the
       // loop closed (the range to the roof is no wall distance).
-      v.head<2>() = nav_.HoldHorizontal(o.ascent_start_m);
+      v.head<2>() = motion_.HoldHorizontal(o.ascent_start_m);
       v.z() = config_.climb_speed_mps;
       if (o.misses >= 3 || o.above >= 3 ||
           ctx_.self.position_m.z() >= config_.max_altitude_m) {
@@ -290,11 +283,11 @@ void Observer::Step() {
       // Back down to cruise altitude beside the wall, where the ascent
       // started, before leaving, so that exploring never starts above a
       // roof.
-      v.head<2>() = nav_.HoldHorizontal(o.ascent_start_m);
+      v.head<2>() = motion_.HoldHorizontal(o.ascent_start_m);
       v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
       if (o.plan && std::abs(z_err) < 0.5) {
         Finish();
-        sp.velocity_mps = v;
+        sp = motion_.Steer(v, sp.yaw_rad);
         return;
       }
       if (o.request_id == 0 && ctx_.tick >= o.retry_tick) {
@@ -310,8 +303,8 @@ void Observer::Step() {
       break;
     }
   }
-  nav_.AddSeparation(v, /*look_ahead=*/true);
-  sp.velocity_mps = v;
+  // Kept clear of peers and of what the map shows.
+  sp = motion_.Steer(v, sp.yaw_rad);
   // Keep the extent estimate current for peers' association.
   if (!o.samples.empty() && o.phase != Phase::kCompute) {
     std::vector<geo::Vec2> pts;

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "agents/core/agent_context.h"
-#include "agents/core/navigator.h"
+#include "agents/core/motion.h"
 #include "agents/core/role_machine.h"
 #include "agents/core/types.h"
 
@@ -41,7 +41,7 @@ class Observer {
   };
 
   // All must outlive the observer.
-  Observer(AgentContext& ctx, RoleMachine& roles, Navigator& nav, Host& host);
+  Observer(AgentContext& ctx, RoleMachine& roles, Motion& motion, Host& host);
 
   bool observing() const { return observation_.has_value(); }
   // The object being observed, if any.
@@ -99,7 +99,7 @@ class Observer {
   AgentContext& ctx_;
   const Config& config_;
   RoleMachine& roles_;
-  Navigator& nav_;
+  Motion& motion_;
   Host& host_;
   int64_t next_object_seq_ = 1;
   std::optional<Observation> observation_;

@@ -100,7 +100,7 @@ struct Sim {
   AgentContext ctx;
   FakeHost host;
   RoleMachine roles;
-  Navigator nav;
+  Motion nav;
   Observer observer;
 };
 

@@ -10,6 +10,9 @@ namespace {
 // A member captures (and its own check counts it at its viewpoint) within
 // this many times the arrival tolerance of the viewpoint.
 constexpr double kCaptureToleranceFactor = 2;
+// A viewpoint the navigator has found no way to (or found blocked) for
+// this long is given up, s.
+constexpr double kUnreachableS = 2;
 
 }  // namespace
 
@@ -17,9 +20,13 @@ GroupId MakeGroupId(TeamId team, int item_index, int attempt) {
   return (team * 4096 + item_index) * 64 + (attempt % 64);
 }
 
-TeamMember::TeamMember(AgentContext& ctx, RoleMachine& roles, Navigator& nav,
+TeamMember::TeamMember(AgentContext& ctx, RoleMachine& roles, Motion& motion,
                        Host& host)
-    : ctx_(ctx), config_(ctx.config), roles_(roles), nav_(nav), host_(host) {}
+    : ctx_(ctx),
+      config_(ctx.config),
+      roles_(roles),
+      motion_(motion),
+      host_(host) {}
 
 TeamStatus TeamMember::status() const {
   TeamStatus s;
@@ -121,7 +128,7 @@ void TeamMember::Heard(DroneId from) {
 
 void TeamMember::OnDecision(DroneId from, const Decision& m) {
   if (!m.object_footprint.empty()) {
-    nav_.SetFootprint(m.object_id, m.object_footprint, m.object_height_m);
+    motion_.SetFootprint(m.object_id, m.object_footprint, m.object_height_m);
   }
   if (team_ && team_->auction_id == m.auction_id) {
     // A repeated decision: acknowledge again (the first ack may be lost).
@@ -314,7 +321,7 @@ int TeamMember::KnownProgress(const Membership& m) {
 void TeamMember::Step() {
   Membership& m = *team_;
   if (m.progress >= m.limit) {
-    ctx_.out->setpoint = nav_.Hover();
+    ctx_.out->setpoint = motion_.Hover();
     return;
   }
   const Partition& part = m.team.partitions[m.progress];
@@ -324,7 +331,7 @@ void TeamMember::Step() {
                   ctx_.self.velocity_mps.norm() <= config_.arrive_speed_mps;
   // A viewpoint in (or at) a building this drone learnt of after the plan
   // was made is not flown to; the team gives the constellation up.
-  const bool inside = nav_.InsideKnownBuilding(vp.position_m);
+  const bool inside = motion_.InsideKnownBuilding(vp.position_m);
   // So is one this member has come no nearer for stuck_s while confirmed
   // (something it cannot see holds it, such as a roof below it).
   if (!m.confirmed || d < m.nearest_m - 0.3 || at) {
@@ -333,18 +340,27 @@ void TeamMember::Step() {
   }
   const bool stuck =
       ctx_.tick - m.nearest_tick > config_.Ticks(config_.stuck_s);
-  // Or one that a surface seen since (a point of something unknown at
-  // plan time) comes within the safe distance of.
-  const bool seen_near = nav_.SeenSurfaceNear(vp.position_m);
-  const bool blocked = stuck || seen_near || inside;
-  if (blocked) {
-    ctx_.out->setpoint = nav_.Hover();
+  // Or one that the drone's own map shows something within the clearance
+  // of (seen since the plan was made), or that its navigator has found no
+  // way to for a while: the member checks its viewpoint against its map
+  // before it flies there, and the team asks for a re-plan.
+  const bool seen_near = motion_.SeenBlocks(vp.position_m);
+  if (motion_.Unreachable() && motion_.target() == vp.position_m) {
+    if (m.unreachable_tick < 0) m.unreachable_tick = ctx_.tick;
   } else {
-    ctx_.out->setpoint = nav_.GoTo({.position_m = vp.position_m,
-                                    .yaw_rad = vp.yaw_rad,
-                                    .pitch_rad = vp.pitch_rad,
-                                    .hold = true,
-                                    .in_team = true});
+    m.unreachable_tick = -1;
+  }
+  const bool unreachable =
+      m.unreachable_tick >= 0 &&
+      ctx_.tick - m.unreachable_tick >= config_.Ticks(kUnreachableS);
+  const bool blocked = stuck || seen_near || inside || unreachable;
+  if (blocked) {
+    ctx_.out->setpoint = motion_.Hover();
+  } else {
+    ctx_.out->setpoint = motion_.GoTo({.position_m = vp.position_m,
+                                       .yaw_rad = vp.yaw_rad,
+                                       .pitch_rad = vp.pitch_rad,
+                                       .hold = true});
   }
   if (!m.confirmed) return;
 
@@ -355,7 +371,7 @@ void TeamMember::Step() {
                                      config_.Ticks(config_.item_timeout_s)))) {
     std::vector<geo::Vec2> seen = m.seen_points_m;
     if (seen_near)
-      AppendPoints(seen, nav_.SeenPointsNear(vp.position_m), kMaxSeenPoints);
+      AppendPoints(seen, motion_.BlockingPoints(vp.position_m), kMaxSeenPoints);
     ctx_.Broadcast(CaptureAt{m.team.team_id, m.progress, m.attempt, 0,
                              /*skip=*/true, seen},
                    /*loopback=*/false);
@@ -367,7 +383,7 @@ void TeamMember::Step() {
     if (ctx_.tick - m.last_ready_tick >=
         config_.Ticks(config_.message_period_s)) {
       ctx_.Send(leader, Ready{m.team.team_id, m.progress, /*blocked=*/true,
-                              seen_near ? nav_.SeenPointsNear(vp.position_m)
+                              seen_near ? motion_.BlockingPoints(vp.position_m)
                                         : std::vector<geo::Vec2>{}});
       m.last_ready_tick = ctx_.tick;
     }
@@ -633,6 +649,7 @@ void TeamMember::CompleteItem(bool captured, bool skipped) {
   m.seen_points_m.clear();
   m.nearest_m = std::numeric_limits<double>::infinity();
   m.nearest_tick = ctx_.tick;
+  m.unreachable_tick = -1;
   if (m.progress >= m.limit) {
     // Every constellation captured: back to exploring (or to the auction
     // this drone runs beside its team).

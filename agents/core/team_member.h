@@ -22,7 +22,7 @@
 
 #include "agents/core/agent_context.h"
 #include "agents/core/messages.h"
-#include "agents/core/navigator.h"
+#include "agents/core/motion.h"
 #include "agents/core/role_machine.h"
 #include "agents/core/types.h"
 
@@ -72,7 +72,7 @@ class TeamMember {
   };
 
   // All must outlive the member.
-  TeamMember(AgentContext& ctx, RoleMachine& roles, Navigator& nav, Host& host);
+  TeamMember(AgentContext& ctx, RoleMachine& roles, Motion& motion, Host& host);
 
   bool in_team() const { return team_.has_value(); }
   bool confirmed() const { return team_ && team_->confirmed; }
@@ -155,6 +155,9 @@ class TeamMember {
     // Nearest this member came to its viewpoint of the item, and when.
     double nearest_m = std::numeric_limits<double>::infinity();
     int64_t nearest_tick = 0;
+    // Since when the navigator has found no way to the viewpoint (-1: it
+    // has one).
+    int64_t unreachable_tick = -1;
     // Leader only: a member reported its viewpoint unreachable.
     bool skip_requested = false;
     // Surface points members reported with a blocked viewpoint, m.
@@ -201,7 +204,7 @@ class TeamMember {
   AgentContext& ctx_;
   const Config& config_;
   RoleMachine& roles_;
-  Navigator& nav_;
+  Motion& motion_;
   Host& host_;
 
   std::optional<OutstandingBid> bid_;

@@ -107,7 +107,7 @@ struct Harness {
   AgentContext ctx;
   FakeHost host;
   RoleMachine roles;
-  Navigator nav;
+  Motion nav;
   TeamMember member;
 };
 

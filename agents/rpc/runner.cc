@@ -43,9 +43,9 @@ using Clock = std::chrono::milliseconds;
 constexpr uint32_t kPointsPerDetection = 64;
 
 // Viewpoints of one group are planned this much farther apart than the
-// drones' minimum separation, so that drones holding them are not counted
-// too close by rounding.
-constexpr double kViewpointSeparationMarginM = 0.25;
+// drones' minimum separation: the drones' avoidance keeps them the
+// separation plus kClearanceMarginM apart, and holds them there.
+constexpr double kViewpointSeparationMarginM = 2 * kClearanceMarginM;
 
 // Neighbouring images are planned to overlap this much (Eq. 3 asks for
 // half): the world measures the overlap of the real image footprints, which
@@ -332,6 +332,11 @@ ComputeResult Runner::CallCompute(const ComputeRequest& request) {
   proto.set_parallel_teams(request.parallel_teams);
   proto.set_drone_separation_m(options_.config.min_separation_m +
                                kViewpointSeparationMarginM);
+  // Viewpoints keep the navigator's clearance from every surface, and a
+  // map column more: the map measures to a column's whole square.
+  proto.set_safe_distance_m(options_.config.min_separation_m +
+                            kClearanceMarginM +
+                            NavigatorOptionsFor(options_.config).map.cell_m);
   proto.set_min_overlap_fraction(kPlannedOverlap);
   for (int w : request.wall_indices) {
     proto.add_wall_indices(static_cast<uint32_t>(w));
