@@ -96,6 +96,7 @@ absl::Status Config::Validate() const {
       {"cruise_altitude_m", cruise_altitude_m},
       {"cruise_speed_mps", cruise_speed_mps},
       {"climb_speed_mps", climb_speed_mps},
+      {"transit_climb_speed_mps", transit_climb_speed_mps},
       {"max_altitude_m", max_altitude_m},
       {"min_separation_m", min_separation_m},
       {"obstacle_stop_m", obstacle_stop_m},

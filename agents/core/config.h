@@ -79,9 +79,12 @@ struct Config {
   int share_min_items = 4;
 
   // Flight.
-  double cruise_altitude_m = 6;    // exploration altitude, m
-  double cruise_speed_mps = 5;     // horizontal speed, m/s
-  double climb_speed_mps = 2;      // ascent speed while observing, m/s
+  double cruise_altitude_m = 6;  // exploration altitude, m
+  double cruise_speed_mps = 5;   // horizontal speed, m/s
+  double climb_speed_mps = 2;    // ascent speed while observing, m/s
+  // Climbs and descents on the way between places (the airframe allows
+  // 3 m/s), m/s.
+  double transit_climb_speed_mps = 2.8;
   double max_altitude_m = 120;     // ascent stops here, m
   double min_separation_m = 3;     // between drones and to objects (Sec. 5.1)
   double separation_margin_m = 2;  // extra clearance kept when possible, m

@@ -60,7 +60,7 @@ nav::NavigatorOptions NavigatorOptionsFor(const Config& config) {
   o.orca.tick_s = config.tick_s;
   o.orca.vertical_clear_m = config.min_separation_m + kClearanceMarginM;
   o.cruise_speed_mps = config.cruise_speed_mps;
-  o.climb_speed_mps = config.climb_speed_mps;
+  o.climb_speed_mps = config.transit_climb_speed_mps;
   o.tick_s = config.tick_s;
   o.arrive_tolerance_m = config.arrive_tolerance_m;
   o.arrive_speed_mps = config.arrive_speed_mps;
@@ -128,10 +128,9 @@ MotionSetpoint Motion::Explore() {
     // not count: the camera will show it on the way).
     double heading = blocked ? explorer_.OnBlocked(pos, explorer_.heading_rad())
                              : explorer_.Heading(pos, kLegM);
-    double length = 0;
-    for (int attempt = 0;; ++attempt) {
-      const geo::Vec2 dir(std::cos(heading), std::sin(heading));
-      length = 0;
+    auto leg_length = [&](double h) {
+      const geo::Vec2 dir(std::cos(h), std::sin(h));
+      double length = 0;
       for (double d = 1; d <= kLegM; d += 1) {
         const geo::Vec2 q = pos + dir * d;
         if (!explorer_.Inside(q, config_.border_margin_m) ||
@@ -140,9 +139,23 @@ MotionSetpoint Motion::Explore() {
         }
         length = d;
       }
-      if (length >= kMinLegM || attempt >= kLegAttempts) break;
+      return length;
+    };
+    // The first heading that gives a leg of kMinLegM, else the longest of
+    // those tried.
+    double length = leg_length(heading);
+    double best_heading = heading, best_length = length;
+    for (int attempt = 0; length < kMinLegM && attempt < kLegAttempts;
+         ++attempt) {
       heading = explorer_.OnBlocked(pos, heading);
+      length = leg_length(heading);
+      if (length > best_length) {
+        best_length = length;
+        best_heading = heading;
+      }
     }
+    heading = best_heading;
+    length = best_length;
     const geo::Vec2 dir(std::cos(heading), std::sin(heading));
     leg_end_ = geo::Vec3(pos.x() + dir.x() * length, pos.y() + dir.y() * length,
                          config_.cruise_altitude_m);

@@ -9,6 +9,15 @@ namespace {
 // The ascent ends when the object's visible face lies this far below the
 // camera for three frames: the camera looks over the roof, m.
 constexpr double kRoofClearanceM = 1.0;
+// An observer whose motion the map holds below this fraction of what it
+// asks is held back; approaching, for this long it starts following the
+// wall from where it is; following, its loop widens at this rate (after a
+// second) up to this much, and narrows back at this fraction of the rate.
+constexpr double kHeldFraction = 0.3;
+constexpr double kHeldApproachS = 2;
+constexpr double kWidenMps = 1;
+constexpr double kMaxWidenM = 14;
+constexpr double kUnwidenRate = 0.2;
 
 }  // namespace
 
@@ -225,7 +234,10 @@ void Observer::Step() {
         return;
       }
       const double gap = o.distance_m - config_.wall_distance_m;
-      if (std::abs(gap) < 1.0 || gap < 0) {
+      // Something between the drone and the wall (a pole) holds it back:
+      // follow the wall from here.
+      if (std::abs(gap) < 1.0 || gap < 0 || o.held_s > kHeldApproachS) {
+        o.held_s = 0;
         o.phase = Phase::kCircle;
         o.loop_start_m = pos;
         o.swept_rad = 0;
@@ -248,7 +260,11 @@ void Observer::Step() {
         break;
       }
       const geo::Vec2 tangent(u.y(), -u.x());
-      const double gap = o.distance_m - config_.wall_distance_m;
+      // Held back by something near the wall: the loop widens (up to
+      // kMaxWidenM) until the way round is clear, and narrows again.
+      const double gap =
+          o.distance_m - config_.wall_distance_m -
+          std::min(kMaxWidenM, kWidenMps * std::max(0.0, o.held_s - 1));
       v.head<2>() = tangent * config_.follow_speed_mps +
                     u * Clamp(0.8 * gap, -config_.follow_speed_mps,
                               config_.follow_speed_mps);
@@ -305,6 +321,13 @@ void Observer::Step() {
   }
   // Kept clear of peers and of what the map shows.
   sp = motion_.Steer(v, sp.yaw_rad);
+  const double wanted = v.head<2>().norm();
+  if (wanted > 0.5 &&
+      sp.velocity_mps.head<2>().norm() < kHeldFraction * wanted) {
+    o.held_s += config_.tick_s;
+  } else {
+    o.held_s = std::max(0.0, o.held_s - kUnwidenRate * config_.tick_s);
+  }
   // Keep the extent estimate current for peers' association.
   if (!o.samples.empty() && o.phase != Phase::kCompute) {
     std::vector<geo::Vec2> pts;

@@ -78,6 +78,9 @@ class Observer {
     geo::Vec2 loop_start_m = geo::Vec2::Zero();
     double swept_rad = 0;
     double last_bearing_rad = 0;
+    // Time the wall following has been held back by something in its way
+    // (the drone's own map, through Motion::Steer), s; it widens the loop.
+    double held_s = 0;
     double ascent_altitude_m = 0;
     // Where the ascent started: the drone climbs and descends there, beside
     // the wall, never over the roof, m.

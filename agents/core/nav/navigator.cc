@@ -446,6 +446,28 @@ bool Navigator::PlanDetour(const geo::Vec3& p) {
   return true;
 }
 
+double Navigator::DescentFloor(const geo::Vec3& p, double z_leg) const {
+  const double z_goal = goal_->position_m.z();
+  if (z_goal > z_leg - 1) return z_leg;
+  // The rest of the level path, from the drone, at altitude z.
+  auto clear_at = [&](double z) {
+    geo::Vec3 from = At(p.head<2>(), z);
+    for (size_t k = leg_; k + 1 < path_.size() && !Vertical(k); ++k) {
+      const geo::Vec3 to = At(path_[k + 1].head<2>(), z);
+      if (!SegmentClear(map_, from, to, p, options_.planner)) return false;
+      from = to;
+    }
+    return true;
+  };
+  if (clear_at(z_goal)) return z_goal;
+  double lo = z_goal, hi = z_leg;  // not clear at lo; taken clear at hi
+  for (int i = 0; i < 5; ++i) {
+    const double mid = (lo + hi) / 2;
+    (clear_at(mid) ? hi : lo) = mid;
+  }
+  return hi;
+}
+
 bool Navigator::SeenNear(const geo::Vec3& p) const {
   const double c = options_.planner.clearance_m;
   return SeenDistance(p, c) < c;
@@ -759,23 +781,51 @@ Navigator::Command Navigator::Follow(const geo::Vec3& p, const geo::Vec3& v,
     c.velocity_mps.head<2>() =
         Cap2(kStopGain * (b - p).head<2>(), kHoldSpeedMps);
     if (b.z() >= a.z()) {
-      // Climbing: higher is never worse. Face the level path.
+      // Climbing: higher is never worse. Face the level path, and fly on
+      // along it while climbing where it is known clear at the drone's
+      // own altitude too (Finish keeps the stopping distance in it).
       c.velocity_mps.z() = VerticalSpeed(b.z() - p.z());
       c.yaw_rad = g.hold ? g.yaw_rad : yaw;
       for (size_t k = leg_ + 1; k + 1 < path_.size(); ++k) {
         if (!Vertical(k)) {
-          c.yaw_rad = Heading((path_[k + 1] - path_[k]).head<2>());
+          const geo::Vec2 d = (path_[k + 1] - path_[k]).head<2>();
+          c.yaw_rad = Heading(d);
+          const geo::Vec3 from = At(p.head<2>(), p.z());
+          const geo::Vec3 to = At(path_[k + 1].head<2>(), p.z());
+          if (k == leg_ + 1 && d.norm() > kSwitchM &&
+              std::abs(Wrap(yaw - c.yaw_rad)) < kAlignedRad &&
+              SegmentClear(map_, from, to, p, o.planner)) {
+            const geo::Vec2 w = (path_[k + 1] - p).head<2>();
+            c.velocity_mps.head<2>() =
+                w / std::max(w.norm(), 1e-9) *
+                std::min(o.cruise_speed_mps, SafeSpeed(w.norm()));
+            c.checked = false;
+          }
           break;
         }
       }
       return c;
     }
-    // Descending: only into a column seen clear down to the bottom.
+    // Descending: only as far down as the column is seen clear (the rays
+    // bound it better the lower the drone comes).
     if (!IsClear(map_, b, p, o.planner)) {
+      double lo = b.z(), hi = p.z();  // clear at hi (the drone is there)
+      for (int i = 0; i < 8; ++i) {
+        const double mid = (lo + hi) / 2;
+        (IsClear(map_, At(b.head<2>(), mid), p, o.planner) ? hi : lo) = mid;
+      }
+      const double room = p.z() - hi;
+      if (room < kVerticalDoneM + 0.5) {
+        c.yaw_rad = Wrap(yaw + sweep_sign_ *
+                                   std::min(M_PI / 2, o.yaw_rate_rad_s * 0.5));
+        c.pitch_rad = o.look_down_pitch_rad;
+        c.status = NavStatus::kLooking;
+        return c;
+      }
+      c.velocity_mps.z() = VerticalSpeed(-(room - 0.5));
       c.yaw_rad =
           Wrap(yaw + sweep_sign_ * std::min(M_PI / 2, o.yaw_rate_rad_s * 0.5));
       c.pitch_rad = o.look_down_pitch_rad;
-      c.status = NavStatus::kLooking;
       return c;
     }
     c.velocity_mps.z() = VerticalSpeed(b.z() - p.z());
@@ -786,16 +836,19 @@ Navigator::Command Navigator::Follow(const geo::Vec3& p, const geo::Vec3& v,
     return c;
   }
 
-  // A level leg.
+  // A level leg. On the way down to a lower goal, it is flown as low as
+  // the rest of the level path is known clear (never below the goal), so
+  // that the descent over the goal is short.
   const double z_leg = a.z();
-  c.velocity_mps.z() = VerticalSpeed(z_leg - p.z());
+  const double z_fly = DescentFloor(p, z_leg);
+  c.velocity_mps.z() = VerticalSpeed(z_fly - p.z());
   const geo::Vec2 ab = (b - a).head<2>();
   const double len = ab.norm();
   const geo::Vec2 u = ab / len;
   const double s = std::clamp((p - a).head<2>().dot(u), 0.0, len);
   const geo::Vec3 q = At(a.head<2>() + s * u, z_leg);
   c.yaw_rad = Heading(u);
-  if (std::abs(p.z() - z_leg) > kLevelToleranceM) {
+  if (p.z() < z_fly - kLevelToleranceM || p.z() > z_leg + kLevelToleranceM) {
     c.velocity_mps.head<2>() =
         Cap2(kStopGain * (q - p).head<2>(), kHoldSpeedMps);
     return c;

@@ -234,6 +234,10 @@ class Navigator {
   // Whether a return (not only an upper bound) was seen within the
   // clearance of `p` above its clearance floor.
   bool SeenNear(const geo::Vec3& p) const;
+  // The lowest altitude, between the goal's and `z_leg`, at which the rest
+  // of the level path is known clear from `p` (z_leg when the goal is not
+  // lower).
+  double DescentFloor(const geo::Vec3& p, double z_leg) const;
   // Horizontal distance from `p` to the nearest column with a return above
   // its clearance floor, up to `radius_m` (radius_m when there is none).
   double SeenDistance(const geo::Vec3& p, double radius_m) const;
