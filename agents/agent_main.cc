@@ -64,9 +64,6 @@ int main(int argc, char** argv) {
   app.add_option("--constellation-seed", options.constellation_seed,
                  "NSGA-II seed base")
       ->capture_default_str();
-  app.add_flag("--keep-clear-of-seen-surfaces",
-               config.keep_clear_of_seen_surfaces,
-               "give up viewpoints beside surfaces seen on the way");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);

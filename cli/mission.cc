@@ -291,21 +291,19 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
   if (!variant.ok()) return variant.status();
   record.variant = *variant;
   record.started_at = Now();
-  nlohmann::json config = {
-      {"scenario_path", o.scenario_path},
-      {"drones", o.drones},
-      {"k", o.k},
-      {"variant", o.variant},
-      {"seed", o.seed},
-      {"loss", o.loss},
-      {"latency_ticks", o.latency_ticks},
-      {"comm_range_m", o.comm_range_m},
-      {"max_sim_time_s", o.max_sim_time_s},
-      {"realtime", o.realtime},
-      {"tick_s", o.tick_s},
-      {"covered_fraction", o.covered_fraction},
-      {"keep_clear_of_seen_surfaces", o.keep_clear_of_seen_surfaces},
-      {"end", o.end}};
+  nlohmann::json config = {{"scenario_path", o.scenario_path},
+                           {"drones", o.drones},
+                           {"k", o.k},
+                           {"variant", o.variant},
+                           {"seed", o.seed},
+                           {"loss", o.loss},
+                           {"latency_ticks", o.latency_ticks},
+                           {"comm_range_m", o.comm_range_m},
+                           {"max_sim_time_s", o.max_sim_time_s},
+                           {"realtime", o.realtime},
+                           {"tick_s", o.tick_s},
+                           {"covered_fraction", o.covered_fraction},
+                           {"end", o.end}};
   // The scene travels with the mission so that viewers can draw it.
   absl::StatusOr<world::ScenarioSpec> spec =
       world::ParseScenario(*yaml, o.scenario_path);
@@ -392,9 +390,6 @@ absl::StatusOr<storage::MissionRecord> RunMission(const MissionOptions& o) {
                  absl::StrCat(report_dir, "/agent-", id, ".json"),
                  "--log-level",
                  o.log_level};
-    if (o.keep_clear_of_seen_surfaces) {
-      spec.args.push_back("--keep-clear-of-seen-surfaces");
-    }
     if (auto started = supervisor.Start(spec); !started.ok()) {
       return started.status();
     }

@@ -34,9 +34,6 @@ struct MissionOptions {
   // An object counts as covered once this fraction of its walls and roof
   // (world truth, 0.5 m cells) was captured, (0, 1].
   double covered_fraction = 0.99;
-  // The agents' option of that name (docs/agents.md, "Keeping clear of
-  // surfaces seen on the way").
-  bool keep_clear_of_seen_surfaces = false;
   // "covered": all objects covered (Sec. 5.1, the paper's experiments);
   // "explored": the area explored and every object covered (Sec. 3).
   std::string end = "covered";

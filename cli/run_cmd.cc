@@ -108,11 +108,6 @@ void AddRunCommand(CLI::App& app) {
                   "an object is covered once this fraction of its surface "
                   "was captured (0..1]")
       ->capture_default_str();
-  run->add_flag(
-      "--keep-clear-of-seen-surfaces,!--no-keep-clear-of-seen-surfaces",
-      m.keep_clear_of_seen_surfaces,
-      "agents keep the safe distance from surfaces they see on the way "
-      "(fewer collisions in scenario B, slower in scenario A)");
   run->add_option("--end", m.end,
                   "covered (all objects covered) or explored (and the area "
                   "explored)")

@@ -28,8 +28,6 @@ struct SweepFlags {
   int jobs = 1;
   std::string study;
   std::string seeds_of;  // study whose seeds to use; "" = the study's own
-  bool keep_clear_of_seen_surfaces =
-      MissionOptions().keep_clear_of_seen_surfaces;
   std::string db;
   double max_sim_time_s = MissionOptions().max_sim_time_s;
   std::string log_level = MissionOptions().log_level;
@@ -86,12 +84,10 @@ int Sweep(const SweepFlags& f) {
   MissionOptions base;
   base.max_sim_time_s = f.max_sim_time_s;
   base.log_level = f.log_level;
-  base.keep_clear_of_seen_surfaces = f.keep_clear_of_seen_surfaces;
   const std::string study_name =
       !f.study.empty()
           ? f.study
           : absl::StrCat(study::DefaultStudyName(grid),
-                         f.keep_clear_of_seen_surfaces ? "-keep-clear" : "",
                          f.seeds_of.empty() ? "" : "-seeds-", f.seeds_of);
   absl::StatusOr<study::SweepPlan> plan =
       study::PlanSweep(grid, study_name, f.seeds_of);
@@ -121,12 +117,6 @@ int Sweep(const SweepFlags& f) {
                 1);
   }
   storage::Store* db = store->get();
-  if (absl::Status s =
-          study::CheckKeepClear(*db, study_name, f.keep_clear_of_seen_surfaces);
-      !s.ok()) {
-    return Fail(std::string(s.message()),
-                absl::IsFailedPrecondition(s) ? 2 : 1);
-  }
 
   study::SweepHooks hooks;
   hooks.has_run = [&](const storage::RunKey& key) {
@@ -249,10 +239,6 @@ void AddSweepCommand(CLI::App& app) {
   sweep->add_option("--seeds-of", flags->seeds_of,
                     "use the seeds of this study's runs (pairs two studies "
                     "run by run; default: the study's own)");
-  sweep->add_flag(
-      "--keep-clear-of-seen-surfaces,!--no-keep-clear-of-seen-surfaces",
-      flags->keep_clear_of_seen_surfaces,
-      "every mission with the agents' option of that name");
   sweep->add_option("--db", flags->db,
                     "PostgreSQL conninfo or URL (default: $SIMCOV_DB, else "
                     "the embedded cluster)");

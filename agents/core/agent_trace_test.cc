@@ -307,7 +307,6 @@ struct Mission {
   // Variations.
   double loss = 0;
   int latency_ticks = 1;
-  bool keep_clear = false;  // keep_clear_of_seen_surfaces, roof points on
   bool end_explored = false;
   DroneId kill = 0;  // fails at kill_s
   double kill_s = 0;
@@ -352,14 +351,12 @@ Trace Fly(const Mission& m) {
   c.area_max_m = geo::Vec2(50, 50);
   const std::vector<Box> boxes = Buildings(m.crowded);
   c.object_count = Objects(boxes);
-  c.keep_clear_of_seen_surfaces = m.keep_clear;
   c.end_explored = m.end_explored;
   if (m.fail_south_wall) c.max_capture_attempts = 2;
   WorldOptions options;
   options.seed = m.seed;
   options.loss = m.loss;
   options.latency_ticks = m.latency_ticks;
-  options.roof_points = m.keep_clear;
   FakeWorld world(options, boxes, c, m.drones, m.drones);
   if (m.fail_south_wall) {
     world.fail_check = [](DroneId, const CaptureCommand& capture) {
@@ -399,9 +396,9 @@ Trace Fly(const Mission& m) {
 
 // The recorded traces. Seeds 1 and 2 of every variant for k = 1, 2, 3
 // (2, 4 and 6 drones), then missions that take the rarer paths: loss and
-// latency, a failing member and a failing FP leader, surfaces seen on the
-// way (roof points), the explored end, a wall whose images never pass
-// (given up, planned again), and a denser scenario.
+// latency, a failing member and a failing FP leader, the explored end, a
+// wall whose images never pass (given up, planned again), and a denser
+// scenario.
 std::vector<Mission> Missions() {
   std::vector<Mission> out;
   const std::vector<uint64_t> hashes = {
@@ -482,19 +479,6 @@ std::vector<Mission> Missions() {
        .kill = 1,
        .kill_s = 60,
        .expected = 0xd7a7de28e1fdf7a2ULL});
-  add({.name = "AD_k2_keep_clear",
-       .seed = 1,
-       .keep_clear = true,
-       .crowded = true,
-       .expected = 0xd9a4653b5bcca4f7ULL});
-  add({.name = "OB_k3_keep_clear",
-       .variant = Variant::kOB,
-       .k = 3,
-       .drones = 6,
-       .seed = 2,
-       .keep_clear = true,
-       .crowded = true,
-       .expected = 0x567556a21b3cd421ULL});
   add({.name = "AD_k2_explored_end",
        .seed = 5,
        .max_s = 3000,

@@ -60,19 +60,6 @@ struct Config {
   // by something it cannot see, e.g. an unknown roof below) reports it
   // unreachable, s.
   double stuck_s = 60;
-  // Drones in a team record the surfaces they see of buildings nobody has
-  // modelled (as point obstacles at flight level, and with their heights),
-  // give up viewpoints within the safe distance of them, beside or above
-  // (telling the auctioneer, whose re-plan avoids them), never descend
-  // onto them, look down while coming down to a lower goal, creep on a new
-  // heading until a frame has shown it, and stop for an obstacle within
-  // the safe distance beyond their goal; peers in the way are not
-  // recorded. An observer that finds a building while high up comes down
-  // before it closes in, and no push away from a peer moves a drone towards
-  // a known building or obstacle within the safe distance and margin. Off by
-  // default until it has been run over the study's grid (docs/agents.md,
-  // "Covering").
-  bool keep_clear_of_seen_surfaces = false;
   double load_per_item_s = 10;  // load of one pending own constellation, s
   // AD: a confirmed team gives the tail of its constellations back to be
   // auctioned to free drones when at least this many would go (0 = never).

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <condition_variable>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
@@ -387,37 +386,6 @@ std::string FormatProgressBar(const SweepProgress& p, int width) {
   absl::StrAppend(&out, "  ETA ",
                   p.eta_s ? FormatDuration(*p.eta_s) : std::string("?"));
   return out;
-}
-
-// A study holds missions of one configuration: resuming one with the
-// agents' option flipped would mix two. Missions stored before the option
-// existed ran without it.
-absl::Status CheckKeepClear(storage::Store& db, const std::string& study,
-                            bool keep_clear) {
-  storage::MissionFilter filter;
-  filter.study = study;
-  filter.limit = 1;
-  absl::StatusOr<storage::MissionPage> page = db.ListMissions(filter);
-  if (!page.ok()) return page.status();
-  if (page->missions.empty()) return absl::OkStatus();
-  absl::StatusOr<storage::MissionRecord> mission =
-      db.GetMission(page->missions.front().id);
-  if (!mission.ok()) return mission.status();
-  const nlohmann::json config =
-      nlohmann::json::parse(mission->config_json, nullptr, false);
-  bool stored = false;
-  if (config.is_object()) {
-    auto it = config.find("keep_clear_of_seen_surfaces");
-    stored = it != config.end() && it->is_boolean() && it->get<bool>();
-  }
-  if (stored == keep_clear) return absl::OkStatus();
-  return absl::FailedPreconditionError(absl::StrCat(
-      "study ", study, " holds missions with keep_clear_of_seen_surfaces = ",
-      stored ? "true" : "false", " (mission ", page->missions.front().id,
-      "); this sweep has ", keep_clear ? "true" : "false", ": give ",
-      stored ? "--keep-clear-of-seen-surfaces"
-             : "--no-keep-clear-of-seen-surfaces",
-      " to resume it, or another --study"));
 }
 
 }  // namespace simcov::study

@@ -162,14 +162,6 @@ std::string FormatProgressBar(const SweepProgress& progress, int width = 30);
 // "1h 23m", "4m 05s", "12s".
 std::string FormatDuration(double seconds);
 
-// A study holds missions of one configuration: OK when the study is empty
-// or its missions ran with the agents' keep_clear_of_seen_surfaces option
-// as given (missions stored before the option existed ran without it);
-// FAILED_PRECONDITION naming both values and the flag that resumes it
-// otherwise; the store's error when it cannot be read.
-absl::Status CheckKeepClear(storage::Store& db, const std::string& study,
-                            bool keep_clear);
-
 }  // namespace simcov::study
 
 #endif  // SIMCOV_CLI_STUDY_SWEEP_H_

@@ -16,7 +16,7 @@ set(groups
     "a_k1_k3|ScenarioA/Mission.*k1*:ScenarioA/Mission.*k3*"
     "b_ad_ob|ScenarioB/Mission.*AD_k2*:ScenarioB/Mission.*OB*"
     "b_sb_fp_k1|ScenarioB/Mission.*SB*:ScenarioB/Mission.*FP*:ScenarioB/Mission.*k1*"
-    "b_k3_keep_clear|ScenarioBKeepClear/*"
+    "b_k3|ScenarioB/Mission.*k3*"
     "loss_events|Loss/*:Events/*"
     "determinism_bad_input|MissionE2EDeterminism.*:MissionE2EBadInput.*")
 # The rest of the grid (every variant at k = 1-3 on both scenarios): `make

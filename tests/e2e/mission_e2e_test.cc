@@ -107,23 +107,14 @@ INSTANTIATE_TEST_SUITE_P(
     CaseName);
 
 // Scenario B (six uneven blocks, one L-shaped, one near the area corner):
-// every variant at k = 2, and k = 1.
-INSTANTIATE_TEST_SUITE_P(ScenarioB, Mission,
-                         ::testing::Values(Case{"b", 4, 2, "AD"},
-                                           Case{"b", 4, 2, "OB"},
-                                           Case{"b", 4, 2, "SB"},
-                                           Case{"b", 4, 2, "FP"},
-                                           Case{"b", 4, 1, "AD"}),
-                         CaseName);
-
-// Scenario B at k = 3 (m = 6, AD), with the agents keeping clear of surfaces
-// they see on the way: without it a block-1 viewpoint planned before
-// block-6 was known lies at block-6's wall and a member flies into it.
-INSTANTIATE_TEST_SUITE_P(ScenarioBKeepClear, Mission,
-                         ::testing::Values(Case{"b", 6, 3, "AD",
-                                                "--keep-clear-of-seen-surfaces",
-                                                "keep_clear"}),
-                         CaseName);
+// every variant at k = 2, and k = 1 and k = 3 (m = 6: a block-1 viewpoint
+// planned before block 6 was known lies at block 6's wall).
+INSTANTIATE_TEST_SUITE_P(
+    ScenarioB, Mission,
+    ::testing::Values(Case{"b", 4, 2, "AD"}, Case{"b", 4, 2, "OB"},
+                      Case{"b", 4, 2, "SB"}, Case{"b", 4, 2, "FP"},
+                      Case{"b", 4, 1, "AD"}, Case{"b", 6, 3, "AD"}),
+    CaseName);
 
 // 30 % of the envelopes lost: leases, repeats and T_c still finish it.
 INSTANTIATE_TEST_SUITE_P(Loss, Mission,
@@ -144,15 +135,11 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"a", 4, 1, "FP"}, Case{"a", 6, 3, "OB"},
                       Case{"a", 6, 3, "SB"}, Case{"a", 6, 3, "FP"}),
     CaseName);
-// Scenario B at k = 3 with the agents keeping clear of surfaces they see on
-// the way, as ScenarioBKeepClear: without it AD and SB collide (seed 1).
 INSTANTIATE_TEST_SUITE_P(
     FullGridB, Mission,
-    ::testing::Values(
-        Case{"b", 4, 1, "OB"}, Case{"b", 4, 1, "SB"}, Case{"b", 4, 1, "FP"},
-        Case{"b", 6, 3, "OB", "--keep-clear-of-seen-surfaces", "keep_clear"},
-        Case{"b", 6, 3, "SB", "--keep-clear-of-seen-surfaces", "keep_clear"},
-        Case{"b", 6, 3, "FP", "--keep-clear-of-seen-surfaces", "keep_clear"}),
+    ::testing::Values(Case{"b", 4, 1, "OB"}, Case{"b", 4, 1, "SB"},
+                      Case{"b", 4, 1, "FP"}, Case{"b", 6, 3, "OB"},
+                      Case{"b", 6, 3, "SB"}, Case{"b", 6, 3, "FP"}),
     CaseName);
 
 TEST(MissionE2EDeterminism, SameSeedGivesTheSameMission) {
