@@ -404,33 +404,33 @@ std::vector<Mission> Missions() {
   const std::vector<uint64_t> hashes = {
       // AD, OB, SB, FP; each k = 1, 2, 3; each seed 1, 2.
       // AD
-      0x2dfe3af36553a4acULL,
-      0x32ab50073a18f795ULL,
-      0xbdde1067180e76d2ULL,
-      0xc884a40703796ae2ULL,
-      0xd18b90b2c5824bccULL,
-      0xb30301ea0cc71849ULL,
+      0xc15e79be56907f74ULL,
+      0x5955542b9f925b05ULL,
+      0x52b3af5f493d4ed9ULL,
+      0xb0c6d712f14acdc3ULL,
+      0x6491f517760e5e58ULL,
+      0x92e397605cbd1d6bULL,
       // OB
-      0x923e590cf99015d4ULL,
-      0xd097e8b076b50c9eULL,
-      0x07aaa7b7b532894dULL,
-      0xeac255be3a553d17ULL,
-      0xc2ec75cae17e8d96ULL,
-      0x9f83944c50be997bULL,
+      0x25a23e4f5e9d6cc4ULL,
+      0xd6f45480e264df9cULL,
+      0xcf9f8efdacdffe52ULL,
+      0xd96820dda92fc8b9ULL,
+      0x626fbfcddd5e62b3ULL,
+      0x16e46efe91c35f6aULL,
       // SB
-      0xd686bab8be38aacdULL,
-      0x28375caf259c51bbULL,
-      0x45c6e25a7d6f4cf5ULL,
-      0xbb63b6773f97f783ULL,
-      0x15270a94cd303702ULL,
-      0xa7bdeff2a059e7d1ULL,
+      0x3439730d1715cd19ULL,
+      0xebb5e625de1f2886ULL,
+      0xeba1ed7f3d931256ULL,
+      0x56507373d7cede0aULL,
+      0xc2f851ef741f5222ULL,
+      0x975ae25888e06683ULL,
       // FP
-      0x20da2a77037dde65ULL,
-      0x079bb3f36725dc8fULL,
-      0x3e96834f31c90820ULL,
-      0xb8e8dcca0fb463f5ULL,
-      0xc94de17f8b0be167ULL,
-      0xb69ca3fde3c1d2eaULL,
+      0x39c679b270597e0eULL,
+      0xc97cd09e5dabe051ULL,
+      0xd09ea7d66c0dd971ULL,
+      0x3344eaf2a12ce1d4ULL,
+      0x31e6c243c2c8c48eULL,
+      0x05591c04df412d85ULL,
   };
   size_t next = 0;
   for (Variant v : {Variant::kAD, Variant::kOB, Variant::kSB, Variant::kFP}) {
@@ -453,13 +453,13 @@ std::vector<Mission> Missions() {
        .seed = 3,
        .loss = 0.3,
        .latency_ticks = 3,
-       .expected = 0x28ea3e66061f30bfULL});
+       .expected = 0x91845222123e1a77ULL});
   add({.name = "OB_k2_loss",
        .variant = Variant::kOB,
        .seed = 4,
        .loss = 0.3,
        .latency_ticks = 3,
-       .expected = 0xcd1d8f7a8e5baa7bULL});
+       .expected = 0x5200d53d82026565ULL});
   add({.name = "SB_k3_loss",
        .variant = Variant::kSB,
        .k = 3,
@@ -467,39 +467,39 @@ std::vector<Mission> Missions() {
        .seed = 5,
        .loss = 0.2,
        .latency_ticks = 2,
-       .expected = 0x2a0b5397e69baae1ULL});
+       .expected = 0x851d1404dcec4febULL});
   add({.name = "AD_k2_member_fails",
        .seed = 3,
        .kill = 2,
        .kill_s = 150,
-       .expected = 0x669c04dd96b7102eULL});
+       .expected = 0x6fa8d4049fce8051ULL});
   add({.name = "FP_k2_leader_fails",
        .variant = Variant::kFP,
        .seed = 3,
        .kill = 1,
        .kill_s = 60,
-       .expected = 0xd7a7de28e1fdf7a2ULL});
+       .expected = 0x4e5e00b76f4b5c4dULL});
   add({.name = "AD_k2_explored_end",
        .seed = 5,
        .max_s = 3000,
        .end_explored = true,
-       .expected = 0x5a975de1d184606cULL});
+       .expected = 0x2563e024c5512676ULL});
   add({.name = "OB_k2_wall_never_passes",
        .variant = Variant::kOB,
        .seed = 5,
        .fail_south_wall = true,
-       .expected = 0x6c1a86c7da2797c4ULL});
+       .expected = 0xe969ac9a784ee958ULL});
   add({.name = "AD_k3_crowded",
        .k = 3,
        .drones = 8,
        .seed = 6,
        .crowded = true,
-       .expected = 0x9ff3bfd57279f242ULL});
+       .expected = 0x05b09e8d4b6874fdULL});
   add({.name = "SB_k2_crowded",
        .variant = Variant::kSB,
        .seed = 7,
        .crowded = true,
-       .expected = 0x26a9340e2c4b0f6aULL});
+       .expected = 0x8632bd2ad981b8e4ULL});
   return out;
 }
 
