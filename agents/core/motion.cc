@@ -34,13 +34,19 @@ constexpr double kNoHorizonM = 1e-3;
 // Seen groups of fewer columns are stray returns, not obstacles to plan
 // around.
 constexpr int kMinSeenColumns = 2;
+// Seen columns this near the object's footprint are the object's own (the
+// returns off a wall fall in the columns on both sides of it), m.
+constexpr double kOwnColumnsM = 2;
 // Take-off ends this near the cruise altitude, m.
 constexpr double kTakeOffDoneM = 0.5;
 
-bool Overlaps(const geo::Polygon& a, const geo::Polygon& b) {
+// Whether `a` overlaps `b` or comes within `margin_m` of it.
+bool Overlaps(const geo::Polygon& a, const geo::Polygon& b, double margin_m) {
   if (a.size() < 3 || b.size() < 3) return false;
   for (const geo::Vec2& p : a) {
-    if (geo::PointInPolygon(b, p)) return true;
+    if (geo::PointInPolygon(b, p) || geo::DistanceToBoundary(b, p) < margin_m) {
+      return true;
+    }
   }
   for (const geo::Vec2& p : b) {
     if (geo::PointInPolygon(a, p)) return true;
@@ -299,7 +305,7 @@ std::vector<geo::ObjectModel> Motion::SeenAround(
   for (nav::SeenObstacle& s :
        nav::SeenObstacles(nav_.map(), center_m, radius_m,
                           config_.max_altitude_m, kMinSeenColumns)) {
-    if (Overlaps(s.footprint, exclude)) continue;
+    if (Overlaps(s.footprint, exclude, kOwnColumnsM)) continue;
     geo::ObjectModel m;
     m.footprint = std::move(s.footprint);
     m.height_m = s.height_m;
