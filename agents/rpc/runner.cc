@@ -49,9 +49,11 @@ constexpr double kViewpointSeparationMarginM = 2 * kClearanceMarginM;
 
 // Neighbouring images are planned to overlap this much (Eq. 3 asks for
 // half): the world measures the overlap of the real image footprints, which
-// with unequal distances (k = 3) and holding errors comes out a few percent
-// under the planner's along-wall figure.
-constexpr double kPlannedOverlap = 0.55;
+// with unequal distances (k = 3), holding errors and the 4 m baselines the
+// drones' clearance asks for comes out several percent under the planner's
+// along-wall figure (scenario B, AD k = 3 m = 6: 40-49 % achieved at 0.55
+// planned).
+constexpr double kPlannedOverlap = 0.6;
 
 double WrapAngle(double a) {
   a = std::fmod(a + M_PI, 2 * M_PI);
