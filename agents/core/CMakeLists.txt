@@ -9,7 +9,7 @@ add_library(simcov_agent_core
   config.cc
   explored_map.cc
   explorer.cc
-  navigation.cc
+  known_models.cc
   motion.cc
   observer.cc
   plan_refinement.cc
@@ -26,7 +26,7 @@ simcov_add_test(agent_core_explorer_test SOURCES explorer_test.cc
                 LIBS simcov::agent_core)
 simcov_add_test(agent_core_explored_map_test SOURCES explored_map_test.cc
                 LIBS simcov::agent_core)
-simcov_add_test(agent_core_navigation_test SOURCES navigation_test.cc
+simcov_add_test(agent_core_known_models_test SOURCES known_models_test.cc
                 LIBS simcov::agent_core)
 simcov_add_test(agent_core_plan_refinement_test
                 SOURCES plan_refinement_test.cc LIBS simcov::agent_core)

@@ -255,14 +255,14 @@ geo::Vec2 Motion::HoldHorizontal(const geo::Vec2& at) const {
 
 void Motion::SetFootprint(ObjectId id, const geo::Polygon& footprint,
                           double height_m) {
-  obstacles_.SetFootprint(id, footprint, height_m);
+  models_.SetFootprint(id, footprint, height_m);
 }
 
-void Motion::ForgetFootprint(ObjectId id) { obstacles_.Remove(id); }
+void Motion::ForgetFootprint(ObjectId id) { models_.Remove(id); }
 
 bool Motion::InsideKnownBuilding(const geo::Vec3& p) const {
   const std::optional<double> under =
-      obstacles_.HeightUnder(Xy(p), kViewpointClearanceM);
+      models_.HeightUnder(Xy(p), kViewpointClearanceM);
   return under && *under > p.z() - kViewpointClearanceM;
 }
 

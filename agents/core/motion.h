@@ -21,9 +21,9 @@
 
 #include "agents/core/agent_context.h"
 #include "agents/core/explorer.h"
+#include "agents/core/known_models.h"
 #include "agents/core/nav/map_frame.h"
 #include "agents/core/nav/navigator.h"
-#include "agents/core/navigation.h"
 #include "agents/core/types.h"
 
 namespace simcov::agent {
@@ -140,7 +140,7 @@ class Motion {
   nav::PlannerOptions seen_only_;  // unknown columns free unless seen
   nav::Navigator nav_;
   Explorer explorer_;
-  ObstacleMap obstacles_;  // models of objects the drone was told of
+  KnownModels models_;  // models of objects the drone was told of
 
   // Explore: the current leg's end.
   std::optional<geo::Vec3> leg_end_;
