@@ -35,12 +35,16 @@ simcov_add_test(agent_core_allocation_test SOURCES allocation_test.cc
 simcov_add_test(agent_core_protocol_test
                 SOURCES protocol_test.cc fake_world_test_util.cc
                 LIBS simcov::agent_core simcov::agent_nav_testing)
+# Whole fake-world missions, every drone mapping its rendered frames: some
+# 4 CPU-minutes.
 simcov_add_test(agent_core_mission_test
                 SOURCES mission_test.cc fake_world_test_util.cc
-                LIBS simcov::agent_core simcov::agent_nav_testing)
+                LIBS simcov::agent_core simcov::agent_nav_testing
+                TIMEOUT 900)
 simcov_add_test(agent_core_agent_trace_test
                 SOURCES agent_trace_test.cc fake_world_test_util.cc
-                LIBS simcov::agent_core simcov::agent_nav_testing)
+                LIBS simcov::agent_core simcov::agent_nav_testing
+                TIMEOUT 900)
 simcov_add_test(agent_core_role_machine_test SOURCES role_machine_test.cc
                 LIBS simcov::agent_core)
 simcov_add_test(agent_core_motion_test SOURCES motion_test.cc
