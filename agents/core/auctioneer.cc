@@ -8,7 +8,11 @@ namespace simcov::agent {
 
 Auctioneer::Auctioneer(AgentContext& ctx, RoleMachine& roles, Motion& motion,
                        Host& host)
-    : ctx_(ctx), config_(ctx.config), roles_(roles), motion_(motion), host_(host) {}
+    : ctx_(ctx),
+      config_(ctx.config),
+      roles_(roles),
+      motion_(motion),
+      host_(host) {}
 
 void Auctioneer::SetRole(Role role) {
   roles_.Set(role, ctx_.tick, ctx_.out ? &ctx_.out->role_changes : nullptr);
