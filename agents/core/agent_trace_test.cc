@@ -472,7 +472,7 @@ std::vector<Mission> Missions() {
        .seed = 3,
        .kill = 2,
        .kill_s = 150,
-       .expected = 0x6fa8d4049fce8051ULL});
+       .expected = 0x7847d1133ea62e84ULL});
   add({.name = "FP_k2_leader_fails",
        .variant = Variant::kFP,
        .seed = 3,
@@ -499,7 +499,7 @@ std::vector<Mission> Missions() {
        .variant = Variant::kSB,
        .seed = 7,
        .crowded = true,
-       .expected = 0x8632bd2ad981b8e4ULL});
+       .expected = 0x488cf3a552a54121ULL});
   return out;
 }
 

@@ -79,7 +79,7 @@ struct Config {
   double point_obstacle_radius_m = 2;  // extent assumed for an obstacle hit
   double arrive_tolerance_m = 0.5;     // at a viewpoint when this close, m
   double arrive_speed_mps = 0.3;       // ... and slower than this, m/s
-  double yaw_tolerance_rad = 0.15;     // heading aligned within this, rad
+  double yaw_tolerance_rad = 0.03;     // ... and heading within this, rad
   double camera_focal_px = 1662.8;     // capture camera focal length, px
   double camera_width_px = 1920;       // image width, px (Sec. 5.1)
   double camera_height_px = 1080;      // image height, px

@@ -24,6 +24,9 @@ constexpr int kLegAttempts = 8;
 // this much, is given up as blocked, s.
 constexpr double kLegTimeFactor = 3;
 constexpr double kLegSlackS = 10;
+// ... measured from where the way at cruise altitude clears when the drone
+// is above a roof, within this far of it, m.
+constexpr double kOverRoofM = 60;
 // The FP follower's slot is re-taken when the leader's moved it this far, m.
 constexpr double kSlotMoveM = 2;
 // The map reaches this far beyond the area (drones may be pushed out), m.
@@ -134,16 +137,27 @@ MotionSetpoint Motion::Explore() {
     // not count: the camera will show it on the way).
     double heading = blocked ? explorer_.OnBlocked(pos, explorer_.heading_rad())
                              : explorer_.Heading(pos, kLegM);
+    // A drone above a roof (back from a high viewpoint, say) measures the
+    // leg from where the way at cruise altitude clears: it flies over what
+    // lies below it first, at the height it has.
+    const double own_z = ctx_.self.position_m.z();
     auto leg_length = [&](double h) {
       const geo::Vec2 dir(std::cos(h), std::sin(h));
       double length = 0;
-      for (double d = 1; d <= kLegM; d += 1) {
+      bool over = true;  // still above what blocks the cruise altitude
+      for (double d = 1; d <= kLegM + kOverRoofM; d += 1) {
         const geo::Vec2 q = pos + dir * d;
-        if (!explorer_.Inside(q, config_.border_margin_m) ||
-            SeenBlocks(geo::Vec3(q.x(), q.y(), config_.cruise_altitude_m))) {
+        if (!explorer_.Inside(q, config_.border_margin_m)) break;
+        if (!SeenBlocks(geo::Vec3(q.x(), q.y(), config_.cruise_altitude_m))) {
+          over = false;
+          length = d;
+          if (length >= kLegM) break;
+          continue;
+        }
+        if (!over || d > kOverRoofM ||
+            SeenBlocks(geo::Vec3(q.x(), q.y(), own_z))) {
           break;
         }
-        length = d;
       }
       return length;
     };

@@ -179,6 +179,29 @@ TEST(MotionTest, AnExplorerFliesLegsAndTurnsFromAWallAcrossItsWay) {
   EXPECT_GT(f.ctx.self.position_m.head<2>().norm() + max_abs, 3);
 }
 
+TEST(MotionTest, AnExplorerAboveARoofFliesOffItAndDownToCruise) {
+  // Back from a high viewpoint over a 10 m roof, 40 m across: at cruise
+  // altitude every way from here starts inside the building.
+  Fixture f;
+  f.ctx.self.position_m = geo::Vec3(0, 0, 15);
+  f.Survey({nav::testing::Box(-20, -20, 20, 20, 10)}, 60);
+  for (int i = 0; i < 1500; ++i) {
+    const MotionSetpoint sp = f.motion.Explore();
+    f.ctx.self.velocity_mps = sp.velocity_mps;
+    f.ctx.self.position_m += sp.velocity_mps * Base().tick_s;
+    f.ctx.self.yaw_rad = sp.yaw_rad;
+    f.ctx.tick += 1;
+    // Never into the roof.
+    const geo::Vec3& p = f.ctx.self.position_m;
+    if (std::abs(p.x()) < 20 && std::abs(p.y()) < 20) {
+      ASSERT_GT(p.z(), 10) << "tick " << i;
+    }
+  }
+  const geo::Vec3& p = f.ctx.self.position_m;
+  EXPECT_GT(std::max(std::abs(p.x()), std::abs(p.y())), 20 + 3.0);
+  EXPECT_NEAR(p.z(), Base().cruise_altitude_m, 1.0);
+}
+
 TEST(MotionTest, AnFpFollowerTakesItsSlotBesideTheLeader) {
   Config c = Base();
   c.variant = Variant::kFP;

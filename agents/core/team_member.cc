@@ -327,7 +327,12 @@ void TeamMember::Step() {
   const Partition& part = m.team.partitions[m.progress];
   const Viewpoint& vp = part.viewpoints[m.my_index];
   const double d = (ctx_.self.position_m - vp.position_m).norm();
+  // The camera's heading counts as much as the place: a few degrees shift
+  // the image on the wall as far as the neighbour's baseline allows.
+  const double heading_error =
+      std::abs(std::remainder(ctx_.self.yaw_rad - vp.yaw_rad, 2 * M_PI));
   const bool at = d <= config_.arrive_tolerance_m &&
+                  heading_error <= config_.yaw_tolerance_rad &&
                   ctx_.self.velocity_mps.norm() <= config_.arrive_speed_mps;
   // A viewpoint in (or at) a building this drone learnt of after the plan
   // was made is not flown to; the team gives the constellation up.
@@ -467,7 +472,8 @@ void TeamMember::Step() {
     m.own_check->item_index = m.progress;
     m.own_check->attempt = m.scheduled->attempt;
     m.own_check->at_viewpoint =
-        d <= kCaptureToleranceFactor * config_.arrive_tolerance_m;
+        d <= kCaptureToleranceFactor * config_.arrive_tolerance_m &&
+        heading_error <= kCaptureToleranceFactor * config_.yaw_tolerance_rad;
     if (m.own_check->at_viewpoint) {
       CaptureCommand c;
       c.group_id =

@@ -320,6 +320,29 @@ TEST(TeamMemberTest, AMemberOutOfPlaceAtTheCaptureTickReportsAFailedCheck) {
   EXPECT_FALSE(checks[0].second.ok);
 }
 
+TEST(TeamMemberTest, AMemberTurnedAwayIsNeitherReadyNorInPlace) {
+  Harness h;
+  h.JoinConfirmed();
+  // At the viewpoint's place, but the camera 20 degrees off its heading.
+  h.ctx.self.position_m = geo::Vec3(10, 0, 6);
+  h.ctx.self.yaw_rad = 0.35;
+  EXPECT_TRUE(Sent<Ready>(h.Tick()).empty());
+  const int64_t at = h.ctx.tick + 3;
+  h.Do([&] { h.member.OnCaptureAt(kLeader, CaptureAt{kTeam, 0, 1, at}); });
+  std::vector<std::pair<DroneId, CaptureCheck>> checks;
+  while (h.ctx.tick < at) {
+    const TickOutput out = h.Tick();
+    EXPECT_FALSE(out.capture.has_value());
+    for (const auto& c : Sent<CaptureCheck>(out)) checks.push_back(c);
+  }
+  ASSERT_EQ(checks.size(), 1u);
+  EXPECT_FALSE(checks[0].second.ok);
+  // Turned to it, it is ready again.
+  h.ctx.self.yaw_rad = 0.01;
+  h.ctx.tick += 20;
+  EXPECT_EQ(Sent<Ready>(h.Tick()).size(), 1u);
+}
+
 TEST(TeamMemberTest, TheLeaderFixesTheCaptureTickOnceAllAreReady) {
   Harness h;
   // This drone leads: members {1, 3}.
