@@ -316,7 +316,14 @@ void Simulation::StepPhysics(const std::vector<Setpoint>& setpoints, double dt,
             "drones {} and {} touched at ({:.1f}, {:.1f}, {:.1f}), {:.1f} s",
             i + 1, j + 1, p.x(), p.y(), p.z(), sim_time_s());
       }
-      if (now_close && !close) ++counters_.separation_violations;
+      if (now_close && !close) {
+        ++counters_.separation_violations;
+        const geo::Vec3& p = drones_[i].motion.position_m;
+        spdlog::info(
+            "drones {} and {} came within {:.2f} m at ({:.1f}, {:.1f}, "
+            "{:.1f}), {:.1f} s",
+            i + 1, j + 1, d, p.x(), p.y(), p.z(), sim_time_s());
+      }
       if (now_close) ++counters_.separation_violation_ticks;
       if (now_contact) blocked[i] = blocked[j] = 1;
       // Episodes end only once the pair is clearly apart again.
