@@ -2,8 +2,8 @@
 # collision avoidance between drones (ORCA), the navigator that flies with
 # them, and the things the map shows around a place. Plain C++: no
 # transport, no world library.
-add_library(simcov_agent_nav height_map.cc navigator.cc orca.cc planner.cc
-                             seen_obstacles.cc)
+add_library(simcov_agent_nav height_map.cc navigator.cc navigator_control.cc
+                             orca.cc planner.cc seen_obstacles.cc)
 add_library(simcov::agent_nav ALIAS simcov_agent_nav)
 target_link_libraries(simcov_agent_nav PUBLIC simcov::geometry Eigen3::Eigen
                                               absl::status absl::strings)
