@@ -422,7 +422,7 @@ std::vector<Mission> Missions() {
       0xebb5e625de1f2886ULL,
       0xeba1ed7f3d931256ULL,
       0x56507373d7cede0aULL,
-      0xc2f851ef741f5222ULL,
+      0xe571782c9db8693bULL,
       0x975ae25888e06683ULL,
       // FP
       0x39c679b270597e0eULL,
@@ -472,13 +472,13 @@ std::vector<Mission> Missions() {
        .seed = 3,
        .kill = 2,
        .kill_s = 150,
-       .expected = 0x7847d1133ea62e84ULL});
+       .expected = 0xfa4ae334dcf41867ULL});
   add({.name = "FP_k2_leader_fails",
        .variant = Variant::kFP,
        .seed = 3,
        .kill = 1,
        .kill_s = 60,
-       .expected = 0x4e5e00b76f4b5c4dULL});
+       .expected = 0xe99d484f2d33361bULL});
   add({.name = "AD_k2_explored_end",
        .seed = 5,
        .max_s = 3000,

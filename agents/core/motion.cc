@@ -139,23 +139,37 @@ MotionSetpoint Motion::Explore() {
                              : explorer_.Heading(pos, kLegM);
     // A drone above a roof (back from a high viewpoint, say) measures the
     // leg from where the way at cruise altitude clears: it flies over what
-    // lies below it first, at the height it has.
+    // lies below it first, at the height it has. So does one in the
+    // border's margin, from where the way inwards leaves the margin.
     const double own_z = ctx_.self.position_m.z();
+    // How far inside the area's border a point is (negative outside), m.
+    auto depth = [&](const geo::Vec2& q) {
+      return std::min(
+          {q.x() - config_.area_min_m.x(), config_.area_max_m.x() - q.x(),
+           q.y() - config_.area_min_m.y(), config_.area_max_m.y() - q.y()});
+    };
+    const double own_depth = depth(pos);
     auto leg_length = [&](double h) {
       const geo::Vec2 dir(std::cos(h), std::sin(h));
       double length = 0;
-      bool over = true;  // still above what blocks the cruise altitude
+      // Still in the stretch the drone starts in: above what blocks the
+      // cruise altitude, or in the border's margin (pushed there), which
+      // it leaves first.
+      bool leaving = true;
       for (double d = 1; d <= kLegM + kOverRoofM; d += 1) {
         const geo::Vec2 q = pos + dir * d;
-        if (!explorer_.Inside(q, config_.border_margin_m)) break;
-        if (!SeenBlocks(geo::Vec3(q.x(), q.y(), config_.cruise_altitude_m))) {
-          over = false;
+        const bool in_margin = depth(q) < config_.border_margin_m;
+        const bool seen =
+            SeenBlocks(geo::Vec3(q.x(), q.y(), config_.cruise_altitude_m));
+        if (!in_margin && !seen) {
+          leaving = false;
           length = d;
           if (length >= kLegM) break;
           continue;
         }
-        if (!over || d > kOverRoofM ||
-            SeenBlocks(geo::Vec3(q.x(), q.y(), own_z))) {
+        if (!leaving || (in_margin && !(depth(q) > own_depth)) ||
+            (seen &&
+             (d > kOverRoofM || SeenBlocks(geo::Vec3(q.x(), q.y(), own_z))))) {
           break;
         }
       }

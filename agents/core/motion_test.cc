@@ -202,6 +202,22 @@ TEST(MotionTest, AnExplorerAboveARoofFliesOffItAndDownToCruise) {
   EXPECT_NEAR(p.z(), Base().cruise_altitude_m, 1.0);
 }
 
+TEST(MotionTest, AnExplorerOnTheBorderFliesBackInside) {
+  // Pushed onto the area's edge: every way from here starts in the
+  // border's margin.
+  Fixture f;
+  f.ctx.self.position_m = geo::Vec3(30, -100, 6);
+  f.Survey({}, 100);
+  for (int i = 0; i < 600; ++i) {
+    const MotionSetpoint sp = f.motion.Explore();
+    f.ctx.self.velocity_mps = sp.velocity_mps;
+    f.ctx.self.position_m += sp.velocity_mps * Base().tick_s;
+    f.ctx.self.yaw_rad = sp.yaw_rad;
+    f.ctx.tick += 1;
+  }
+  EXPECT_GT(f.ctx.self.position_m.y(), -100 + Base().border_margin_m);
+}
+
 TEST(MotionTest, AnFpFollowerTakesItsSlotBesideTheLeader) {
   Config c = Base();
   c.variant = Variant::kFP;

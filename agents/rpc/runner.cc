@@ -146,6 +146,7 @@ class Runner {
   std::set<RequestId> partial_computes_;  // plans of some walls only
   Timeline timeline_;
   int64_t envelopes_rejected_ = 0;
+  nav::NavStatus nav_status_ = nav::NavStatus::kIdle;  // logged on change
   // Declared after the stubs, so they are destroyed (their threads joined)
   // first.
   CallWorker perceive_worker_;
@@ -558,6 +559,13 @@ void Runner::Record(const TickOutput& out, const TickInput& in) {
     timeline_.role_since_s = at;
   }
   const bool debug = spdlog::should_log(spdlog::level::debug);
+  if (debug && agent_ && agent_->nav_status() != nav_status_) {
+    nav_status_ = agent_->nav_status();
+    spdlog::debug(
+        "drone {} t={:.1f}: navigation {} at ({:.1f}, {:.1f}, {:.1f})",
+        options_.config.id, in.time_s, nav::NavStatusName(nav_status_),
+        in.self.position_m.x(), in.self.position_m.y(), in.self.position_m.z());
+  }
   for (const Envelope& e : out.outbox) {
     if (debug) LogProtocol(e);
     if (const auto* a = std::get_if<ObjectAnnouncement>(&e.payload)) {

@@ -18,7 +18,8 @@ set(groups
     "b_sb_fp_k1|ScenarioB/Mission.*SB*:ScenarioB/Mission.*FP*:ScenarioB/Mission.*k1*"
     "b_k3|ScenarioB/Mission.*k3*"
     "loss_events|Loss/*:Events/*"
-    "determinism_bad_input|MissionE2EDeterminism.*:MissionE2EBadInput.*")
+    "determinism_bad_input|MissionE2EDeterminism.*:MissionE2EBadInput.*"
+    "navigation_safety|Scenes/NavigationSafety.*")
 # The rest of the grid (every variant at k = 1-3 on both scenarios): `make
 # e2e` runs these too (label e2e_full); `make test` leaves them out.
 set(full_groups "a_full|FullGridA/*" "b_full_k1|FullGridB/Mission.*k1*"

@@ -142,6 +142,33 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"b", 6, 3, "SB"}, Case{"b", 6, 3, "FP"}),
     CaseName);
 
+// Scenes that stress navigation (scenarios/dense.yaml: seven buildings
+// 14-30 m apart; poles.yaml: thin poles beside the walls; courtyard.yaml:
+// an L-shaped block round a courtyard), eight drones: whatever the
+// mission achieves in the time, no drone touches anything or comes within
+// the 3 m separation of a peer or a surface.
+class NavigationSafety : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(NavigationSafety, NoContactAndNoSeparationViolation) {
+  Outcome out = RunSimcov("--scenario " + Scenario(GetParam() + ".yaml") +
+                          " --drones 8 --k 2 --variant AD --seed 1"
+                          " --max-sim-time 900");
+  ASSERT_TRUE(out.json.is_object()) << out.raw;
+  EXPECT_EQ(out.json.at("collisions").get<int>(), 0) << out.raw;
+  EXPECT_DOUBLE_EQ(out.json.at("collision_s").get<double>(), 0);
+  EXPECT_EQ(out.json.at("separation_violations").get<int>(), 0) << out.raw;
+  EXPECT_EQ(out.json.at("object_distance_violations").get<int>(), 0) << out.raw;
+  // The mission got somewhere: an object was found and planned.
+  int ready = 0;
+  for (const auto& object : out.json.at("objects")) {
+    ready += !object.at("ready_at_s").is_null();
+  }
+  EXPECT_GE(ready, 1) << out.raw;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, NavigationSafety,
+                         ::testing::Values("dense", "poles", "courtyard"));
+
 TEST(MissionE2EDeterminism, SameSeedGivesTheSameMission) {
   const std::string args = "--scenario " + Scenario("a.yaml") +
                            " --drones 4 --k 2 --variant AD --seed 5"

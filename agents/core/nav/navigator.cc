@@ -305,15 +305,20 @@ bool Navigator::PlanDetour(const geo::Vec3& p) {
     }
   }
   if (!block || !goal_) return false;
-  // One far from the goal is planned round as a thing (Plan); the circle
-  // is for the one beside the goal (a neighbouring viewpoint's holder).
-  if ((block->position_m - goal_->position_m).head<2>().norm() >=
-      options_.planner.clearance_m + map_.cell_m()) {
-    return false;
-  }
+  // One away from both ends is planned round as a thing (Plan); the circle
+  // is for the one beside the goal (a neighbouring viewpoint's holder) and
+  // the one beside the drone itself (two drones wanting each other's
+  // place, a crowd just after take-off), which Plan leaves out.
+  const double keep = options_.planner.clearance_m + map_.cell_m();
+  const bool beside_goal =
+      (block->position_m - goal_->position_m).head<2>().norm() < keep;
+  const bool beside_self = nearest < keep;
+  if (!beside_goal && !beside_self) return false;
   // Round it on a circle the discs clear, in the direction whose points
-  // and chords the map shows clear (the shorter if both are), then on to
-  // the goal.
+  // and chords the map shows clear, then on to the goal: the shorter if
+  // both are, for the holder beside the goal; counter-clockwise first for
+  // the one beside the drone, so that two drones facing each other both
+  // turn the same way (and so part).
   const geo::Vec2 q = block->position_m.head<2>();
   const double radius = 2 * options_.orca.radius_m + kDetourMarginM;
   const geo::Vec3& goal = goal_->position_m;
@@ -346,9 +351,10 @@ bool Navigator::PlanDetour(const geo::Vec3& p) {
     ++plans_;
     if (rest.status != PlanStatus::kFound) continue;
     path.insert(path.end(), rest.waypoints_m.begin(), rest.waypoints_m.end());
-    if (!best || path.size() < best->size()) {
+    if (!best || (beside_goal && path.size() < best->size())) {
       best = std::move(path);
     }
+    if (!beside_goal) break;
   }
   if (!best) return false;
   path_ = std::move(*best);

@@ -590,6 +590,30 @@ TEST(NavigatorTest, FourCrossingFromUnevenStartsAllArrive) {
   EXPECT_GE(r.min_separation_m, kViolationM);
 }
 
+TEST(NavigatorTest, EightLeavingAGroundStationThroughEachOtherDisperse) {
+  // Eight drones 4 m apart just after take-off, each leaving on its own
+  // heading: most of the ways out run through a neighbour (the middle one
+  // and its eastern neighbour want each other's place).
+  const std::vector<std::pair<geo::Vec2, geo::Vec2>> ways = {
+      {{-4, -4}, {25.2, -10.7}}, {{0, -4}, {4.2, -33.7}},
+      {{4, -4}, {-5.2, 24.6}},   {{-4, 0}, {23.8, -11.2}},
+      {{0, 0}, {29.8, 3.2}},     {{4, 0}, {-24.7, 8.6}},
+      {{-4, 4}, {-16.9, 31.1}},  {{0, 4}, {-30.0, 2.3}}};
+  std::vector<Flight> flights;
+  for (const auto& [from, to] : ways) {
+    const geo::Vec2 d = to - from;
+    flights.emplace_back(At({from.x(), from.y(), 6}, std::atan2(d.y(), d.x())),
+                         PassThrough({to.x(), to.y(), 6}));
+  }
+  const RunResult r = Fly({}, &flights, 40);
+  std::printf("[ ground station ] min separation %.2f m\n", r.min_separation_m);
+  for (const Flight& f : flights) {
+    std::printf("  %s\n", Report(f).c_str());
+    EXPECT_LT(Departure(f, 10), 20) << Report(f);
+  }
+  EXPECT_GE(r.min_separation_m, kViolationM);
+}
+
 TEST(NavigatorTest, TurnsSlowlyWhereAWallIsOnTheOutsideOfTheTurn) {
   // Through the 10 m gap between two blocks, then left along the second
   // one's west face: the turn's overshoot would be towards the face.
