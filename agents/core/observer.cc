@@ -253,7 +253,10 @@ void Observer::Step() {
       // the wall: counter-clockwise around the object.
       o.swept_rad += Wrap(b - o.last_bearing_rad);
       o.last_bearing_rad = b;
-      if (seen_ago_s > 1.0) {
+      // Round in observe_timeout_s or not at all: an observer that lost the
+      // wall for good (above the roof, say) climbs and abstracts what it has.
+      const bool timed_out = ctx_.tick - o.start_tick > timeout_ticks;
+      if (seen_ago_s > 1.0 && !timed_out) {
         // The wall turned away (a corner): turn towards it to find it.
         sp.yaw_rad = Wrap(ctx_.self.yaw_rad + 0.6 * config_.tick_s * 20);
         v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
@@ -271,7 +274,7 @@ void Observer::Step() {
       v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
       const bool closed = std::abs(o.swept_rad) >= 2 * kPi - 0.35 &&
                           (pos - o.loop_start_m).norm() <= config_.loop_close_m;
-      if (closed || ctx_.tick - o.start_tick > timeout_ticks) {
+      if (closed || timed_out) {
         o.phase = Phase::kAscend;
         o.misses = 0;
         o.above = 0;

@@ -211,6 +211,40 @@ TEST(ObserverTest, AsksAbstractOnlyAfterAClosedLoopAndTheAscent) {
   EXPECT_EQ(sim.roles.role(), Role::kExplore);
 }
 
+TEST(ObserverTest, AWallLostForGoodEndsTheLoopAtTheTimeout) {
+  // On the loop, the camera stops showing the object (the drone drifted
+  // over the roof, say): the observer turns to find the wall, and once
+  // observe_timeout_s has passed it climbs on with what it has.
+  Sim sim;
+  double swept = 0;
+  double last =
+      std::atan2(sim.ctx.self.position_m.y(), sim.ctx.self.position_m.x());
+  int64_t started = -1;
+  for (int i = 0; i < 20000 && started < 0; ++i) {
+    sim.Tick();
+    const geo::Vec2 pos = Xy(sim.ctx.self.position_m);
+    const double now = std::atan2(pos.y(), pos.x());
+    swept += Wrap(now - last);
+    last = now;
+    if (std::abs(swept) > 0.5) started = sim.ctx.tick;
+  }
+  ASSERT_GE(started, 0);
+  const int64_t timeout =
+      sim.ctx.config.Ticks(sim.ctx.config.observe_timeout_s);
+  bool climbing = false;
+  int64_t climbing_at = -1;
+  for (int i = 0; i < timeout + 100 && !climbing; ++i) {
+    const TickOutput out = sim.Tick(/*frames=*/false);
+    climbing =
+        out.setpoint.velocity_mps.z() > 0.9 * sim.ctx.config.climb_speed_mps;
+    climbing_at = sim.ctx.tick;
+  }
+  EXPECT_TRUE(climbing);
+  EXPECT_TRUE(sim.observer.observing());
+  // Not before the timeout (counted from the observation's start).
+  EXPECT_GT(climbing_at - started, timeout / 2);
+}
+
 TEST(ObserverTest, AnEarlierAnnouncementOfTheSameObjectWins) {
   Sim sim;
   for (int i = 0; i < 10; ++i) sim.Tick();
