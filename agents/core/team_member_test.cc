@@ -304,10 +304,9 @@ TEST(TeamMemberTest, CapturesAtTheTickItsLeaderFixed) {
   EXPECT_EQ(h.member.status().progress, 1);
 }
 
-TEST(TeamMemberTest, AMemberOutOfPlaceAtTheCaptureTickReportsAFailedCheck) {
-  Harness h;
-  h.JoinConfirmed();
-  h.ctx.self.position_m = geo::Vec3(0, 0, 6);  // 10 m from its viewpoint
+// The leader fixes a capture 3 ticks ahead; the member, not in place,
+// takes no image and reports one failed check.
+void ExpectAFailedCheckAtTheCaptureTick(Harness& h) {
   const int64_t at = h.ctx.tick + 3;
   h.Do([&] { h.member.OnCaptureAt(kLeader, CaptureAt{kTeam, 0, 1, at}); });
   std::vector<std::pair<DroneId, CaptureCheck>> checks;
@@ -320,6 +319,13 @@ TEST(TeamMemberTest, AMemberOutOfPlaceAtTheCaptureTickReportsAFailedCheck) {
   EXPECT_FALSE(checks[0].second.ok);
 }
 
+TEST(TeamMemberTest, AMemberOutOfPlaceAtTheCaptureTickReportsAFailedCheck) {
+  Harness h;
+  h.JoinConfirmed();
+  h.ctx.self.position_m = geo::Vec3(0, 0, 6);  // 10 m from its viewpoint
+  ExpectAFailedCheckAtTheCaptureTick(h);
+}
+
 TEST(TeamMemberTest, AMemberTurnedAwayIsNeitherReadyNorInPlace) {
   Harness h;
   h.JoinConfirmed();
@@ -327,16 +333,7 @@ TEST(TeamMemberTest, AMemberTurnedAwayIsNeitherReadyNorInPlace) {
   h.ctx.self.position_m = geo::Vec3(10, 0, 6);
   h.ctx.self.yaw_rad = 0.35;
   EXPECT_TRUE(Sent<Ready>(h.Tick()).empty());
-  const int64_t at = h.ctx.tick + 3;
-  h.Do([&] { h.member.OnCaptureAt(kLeader, CaptureAt{kTeam, 0, 1, at}); });
-  std::vector<std::pair<DroneId, CaptureCheck>> checks;
-  while (h.ctx.tick < at) {
-    const TickOutput out = h.Tick();
-    EXPECT_FALSE(out.capture.has_value());
-    for (const auto& c : Sent<CaptureCheck>(out)) checks.push_back(c);
-  }
-  ASSERT_EQ(checks.size(), 1u);
-  EXPECT_FALSE(checks[0].second.ok);
+  ExpectAFailedCheckAtTheCaptureTick(h);
   // Turned to it, it is ready again.
   h.ctx.self.yaw_rad = 0.01;
   h.ctx.tick += 20;
