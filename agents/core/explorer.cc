@@ -1,5 +1,6 @@
 #include "agents/core/explorer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -26,6 +27,12 @@ bool Explorer::Inside(const geo::Vec2& p, double margin_m) const {
          p.x() <= options_.area_max_m.x() - margin_m &&
          p.y() >= options_.area_min_m.y() + margin_m &&
          p.y() <= options_.area_max_m.y() - margin_m;
+}
+
+double Explorer::Depth(const geo::Vec2& p) const {
+  return std::min(
+      {p.x() - options_.area_min_m.x(), options_.area_max_m.x() - p.x(),
+       p.y() - options_.area_min_m.y(), options_.area_max_m.y() - p.y()});
 }
 
 double Explorer::Heading(const geo::Vec2& position_m, double lookahead_m) {

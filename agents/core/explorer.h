@@ -41,6 +41,8 @@ class Explorer {
 
   // True when p is inside the area shrunk by `margin_m`.
   bool Inside(const geo::Vec2& p, double margin_m) const;
+  // How far inside the area's border p is (negative outside), m.
+  double Depth(const geo::Vec2& p) const;
 
  private:
   double RandomInsideHeading(const geo::Vec2& position_m, bool avoid_cone,

@@ -42,6 +42,16 @@ TEST(ExplorerTest, StaysInsideTheAreaAndTurnsAtTheBorder) {
   }
 }
 
+TEST(ExplorerTest, DepthIsTheDistanceInsideTheNearestBorder) {
+  const ExplorerOptions o = Area();
+  Explorer e(o, 1);
+  const geo::Vec2 c = 0.5 * (o.area_min_m + o.area_max_m);
+  EXPECT_DOUBLE_EQ(e.Depth(geo::Vec2(o.area_min_m.x() + 3, c.y())), 3);
+  EXPECT_DOUBLE_EQ(e.Depth(geo::Vec2(c.x(), o.area_max_m.y() + 2)), -2);
+  EXPECT_TRUE(e.Inside(geo::Vec2(o.area_min_m.x() + 3, c.y()), 2.5));
+  EXPECT_FALSE(e.Inside(geo::Vec2(o.area_min_m.x() + 3, c.y()), 3.5));
+}
+
 TEST(ExplorerTest, SameSeedSameFlightOtherSeedOtherStart) {
   Explorer a(Area(), 42), b(Area(), 42), c(Area(), 43);
   EXPECT_EQ(a.heading_rad(), b.heading_rad());

@@ -142,13 +142,7 @@ MotionSetpoint Motion::Explore() {
     // lies below it first, at the height it has. So does one in the
     // border's margin, from where the way inwards leaves the margin.
     const double own_z = ctx_.self.position_m.z();
-    // How far inside the area's border a point is (negative outside), m.
-    auto depth = [&](const geo::Vec2& q) {
-      return std::min(
-          {q.x() - config_.area_min_m.x(), config_.area_max_m.x() - q.x(),
-           q.y() - config_.area_min_m.y(), config_.area_max_m.y() - q.y()});
-    };
-    const double own_depth = depth(pos);
+    const double own_depth = explorer_.Depth(pos);
     auto leg_length = [&](double h) {
       const geo::Vec2 dir(std::cos(h), std::sin(h));
       double length = 0;
@@ -158,7 +152,7 @@ MotionSetpoint Motion::Explore() {
       bool leaving = true;
       for (double d = 1; d <= kLegM + kOverRoofM; d += 1) {
         const geo::Vec2 q = pos + dir * d;
-        const bool in_margin = depth(q) < config_.border_margin_m;
+        const bool in_margin = explorer_.Depth(q) < config_.border_margin_m;
         const bool seen =
             SeenBlocks(geo::Vec3(q.x(), q.y(), config_.cruise_altitude_m));
         if (!in_margin && !seen) {
@@ -167,7 +161,7 @@ MotionSetpoint Motion::Explore() {
           if (length >= kLegM) break;
           continue;
         }
-        if (!leaving || (in_margin && !(depth(q) > own_depth)) ||
+        if (!leaving || (in_margin && !(explorer_.Depth(q) > own_depth)) ||
             (seen &&
              (d > kOverRoofM || SeenBlocks(geo::Vec3(q.x(), q.y(), own_z))))) {
           break;

@@ -33,6 +33,13 @@ struct Fixture {
       motion.OnFrame(f);
     }
   }
+  // A point mass that follows `sp` for one tick.
+  void Follow(const MotionSetpoint& sp) {
+    ctx.self.velocity_mps = sp.velocity_mps;
+    ctx.self.position_m += sp.velocity_mps * ctx.config.tick_s;
+    ctx.self.yaw_rad = sp.yaw_rad;
+    ctx.tick += 1;
+  }
   AgentContext ctx;
   Motion motion;
 };
@@ -164,11 +171,7 @@ TEST(MotionTest, AnExplorerFliesLegsAndTurnsFromAWallAcrossItsWay) {
     if (i > 0 && std::abs(Wrap(heading - last)) > 0.5) ++turns;
     last = heading;
     EXPECT_NEAR(f.motion.target().z(), Base().cruise_altitude_m, 1e-9);
-    // A point mass that follows its setpoint.
-    f.ctx.self.velocity_mps = sp.velocity_mps;
-    f.ctx.self.position_m += sp.velocity_mps * Base().tick_s;
-    f.ctx.self.yaw_rad = sp.yaw_rad;
-    f.ctx.tick += 1;
+    f.Follow(sp);
     max_abs = std::max({max_abs, std::abs(f.ctx.self.position_m.x()),
                         std::abs(f.ctx.self.position_m.y())});
   }
@@ -186,11 +189,7 @@ TEST(MotionTest, AnExplorerAboveARoofFliesOffItAndDownToCruise) {
   f.ctx.self.position_m = geo::Vec3(0, 0, 15);
   f.Survey({nav::testing::Box(-20, -20, 20, 20, 10)}, 60);
   for (int i = 0; i < 1500; ++i) {
-    const MotionSetpoint sp = f.motion.Explore();
-    f.ctx.self.velocity_mps = sp.velocity_mps;
-    f.ctx.self.position_m += sp.velocity_mps * Base().tick_s;
-    f.ctx.self.yaw_rad = sp.yaw_rad;
-    f.ctx.tick += 1;
+    f.Follow(f.motion.Explore());
     // Never into the roof.
     const geo::Vec3& p = f.ctx.self.position_m;
     if (std::abs(p.x()) < 20 && std::abs(p.y()) < 20) {
@@ -209,11 +208,7 @@ TEST(MotionTest, AnExplorerOnTheBorderFliesBackInside) {
   f.ctx.self.position_m = geo::Vec3(30, -100, 6);
   f.Survey({}, 100);
   for (int i = 0; i < 600; ++i) {
-    const MotionSetpoint sp = f.motion.Explore();
-    f.ctx.self.velocity_mps = sp.velocity_mps;
-    f.ctx.self.position_m += sp.velocity_mps * Base().tick_s;
-    f.ctx.self.yaw_rad = sp.yaw_rad;
-    f.ctx.tick += 1;
+    f.Follow(f.motion.Explore());
   }
   EXPECT_GT(f.ctx.self.position_m.y(), -100 + Base().border_margin_m);
 }
