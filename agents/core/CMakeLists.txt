@@ -50,7 +50,7 @@ simcov_add_test(agent_core_role_machine_test SOURCES role_machine_test.cc
 simcov_add_test(agent_core_motion_test SOURCES motion_test.cc
                 LIBS simcov::agent_core simcov::agent_nav_testing)
 simcov_add_test(agent_core_observer_test SOURCES observer_test.cc
-                LIBS simcov::agent_core)
+                LIBS simcov::agent_core simcov::agent_nav_testing)
 simcov_add_test(agent_core_team_member_test SOURCES team_member_test.cc
                 LIBS simcov::agent_core)
 simcov_add_test(agent_core_auctioneer_test SOURCES auctioneer_test.cc

@@ -213,8 +213,11 @@ void Agent::Behave() {
 
 void Agent::MaybeHeartbeat() {
   // Every drone shares its state four times per message period, so that
-  // peers' avoidance (ORCA) works on positions at most a quarter of it old.
-  const double period_s = config_.message_period_s / 4;
+  // peers' avoidance (ORCA) works on positions at most a quarter of it old,
+  // and every tick while a peer is within the avoidance's reach.
+  const double period_s = motion_.PeerInAvoidanceRange()
+                              ? config_.tick_s
+                              : config_.message_period_s / 4;
   if (ctx_.tick - last_heartbeat_tick_ >= config_.Ticks(period_s)) {
     Heartbeat h;
     h.position_m = ctx_.self.position_m;

@@ -404,33 +404,33 @@ std::vector<Mission> Missions() {
   const std::vector<uint64_t> hashes = {
       // AD, OB, SB, FP; each k = 1, 2, 3; each seed 1, 2.
       // AD
-      0xc15e79be56907f74ULL,
-      0x5955542b9f925b05ULL,
-      0x52b3af5f493d4ed9ULL,
-      0xb0c6d712f14acdc3ULL,
-      0x6491f517760e5e58ULL,
-      0x92e397605cbd1d6bULL,
+      0x359ebee78fbe3d14ULL,
+      0x9f31ef166217306bULL,
+      0xd97c9e385432560dULL,
+      0x8eabd1901fa762eeULL,
+      0xb6eb889444b35de9ULL,
+      0x2db2aafabaffe02dULL,
       // OB
-      0x25a23e4f5e9d6cc4ULL,
-      0xd6f45480e264df9cULL,
-      0xcf9f8efdacdffe52ULL,
-      0xd96820dda92fc8b9ULL,
-      0x626fbfcddd5e62b3ULL,
-      0x16e46efe91c35f6aULL,
+      0xb043ab57015773b4ULL,
+      0x38f5e14106bb59a1ULL,
+      0x6950e342208c69f0ULL,
+      0xc1416a8b8fd06933ULL,
+      0x9401eb6905481cffULL,
+      0x65bfdf02f720bf03ULL,
       // SB
-      0x3439730d1715cd19ULL,
-      0xebb5e625de1f2886ULL,
-      0xeba1ed7f3d931256ULL,
-      0x56507373d7cede0aULL,
-      0xe571782c9db8693bULL,
-      0x975ae25888e06683ULL,
+      0xfe5fb8fad784b117ULL,
+      0x9b0548c8f90976d2ULL,
+      0x5d4d4241fbae0e28ULL,
+      0xa333b00226dba3e5ULL,
+      0x113c81f1e88010ebULL,
+      0x29415a22d4801663ULL,
       // FP
-      0x39c679b270597e0eULL,
-      0xc97cd09e5dabe051ULL,
-      0xd09ea7d66c0dd971ULL,
-      0x3344eaf2a12ce1d4ULL,
-      0x31e6c243c2c8c48eULL,
-      0x05591c04df412d85ULL,
+      0x1ac3af7179f8d6a5ULL,
+      0x3ddb4222ddd15b70ULL,
+      0x257b5dcd8b47cfb6ULL,
+      0x75ce774b902d24beULL,
+      0x330ed31888f866aeULL,
+      0xbd890959e8cdb209ULL,
   };
   size_t next = 0;
   for (Variant v : {Variant::kAD, Variant::kOB, Variant::kSB, Variant::kFP}) {
@@ -453,13 +453,13 @@ std::vector<Mission> Missions() {
        .seed = 3,
        .loss = 0.3,
        .latency_ticks = 3,
-       .expected = 0x91845222123e1a77ULL});
+       .expected = 0x13b545fd3916f01bULL});
   add({.name = "OB_k2_loss",
        .variant = Variant::kOB,
        .seed = 4,
        .loss = 0.3,
        .latency_ticks = 3,
-       .expected = 0x5200d53d82026565ULL});
+       .expected = 0x7c6591d6ec95d275ULL});
   add({.name = "SB_k3_loss",
        .variant = Variant::kSB,
        .k = 3,
@@ -467,39 +467,39 @@ std::vector<Mission> Missions() {
        .seed = 5,
        .loss = 0.2,
        .latency_ticks = 2,
-       .expected = 0x851d1404dcec4febULL});
+       .expected = 0xc45d51f0de4f4309ULL});
   add({.name = "AD_k2_member_fails",
        .seed = 3,
        .kill = 2,
        .kill_s = 150,
-       .expected = 0xfa4ae334dcf41867ULL});
+       .expected = 0xee75f6fb48dfd034ULL});
   add({.name = "FP_k2_leader_fails",
        .variant = Variant::kFP,
        .seed = 3,
        .kill = 1,
        .kill_s = 60,
-       .expected = 0xe99d484f2d33361bULL});
+       .expected = 0x9f89e6ae7a66f1e5ULL});
   add({.name = "AD_k2_explored_end",
        .seed = 5,
        .max_s = 3000,
        .end_explored = true,
-       .expected = 0x2563e024c5512676ULL});
+       .expected = 0xa7c9e9a9690fa302ULL});
   add({.name = "OB_k2_wall_never_passes",
        .variant = Variant::kOB,
        .seed = 5,
        .fail_south_wall = true,
-       .expected = 0xe969ac9a784ee958ULL});
+       .expected = 0xa2b3a37224786b4fULL});
   add({.name = "AD_k3_crowded",
        .k = 3,
        .drones = 8,
        .seed = 6,
        .crowded = true,
-       .expected = 0x05b09e8d4b6874fdULL});
+       .expected = 0xcf85f6f95c551375ULL});
   add({.name = "SB_k2_crowded",
        .variant = Variant::kSB,
        .seed = 7,
        .crowded = true,
-       .expected = 0x488cf3a552a54121ULL});
+       .expected = 0x9fc4edef7f0dd25aULL});
   return out;
 }
 

@@ -54,7 +54,8 @@ geo::ObjectModel AbstractSamples(const std::vector<DepthSample>& samples) {
 }
 
 ConstellationPlan PlanFor(const geo::ObjectModel& model, int k,
-                          int parallel_teams) {
+                          int parallel_teams,
+                          const std::vector<int>& wall_indices) {
   ConstellationPlan plan;
   plan.k = k;
   plan.parallel_teams = parallel_teams;
@@ -64,6 +65,11 @@ ConstellationPlan PlanFor(const geo::ObjectModel& model, int k,
   const double max_len = 12;
   int id = 0;
   for (size_t w = 0; w < model.walls.size(); ++w) {
+    if (!wall_indices.empty() &&
+        std::find(wall_indices.begin(), wall_indices.end(),
+                  static_cast<int>(w)) == wall_indices.end()) {
+      continue;
+    }
     const geo::Wall& wall = model.walls[w];
     const int parts =
         std::max(1, static_cast<int>(std::ceil(wall.LengthM() / max_len)));
@@ -380,6 +386,7 @@ void FakeWorld::Step() {
       res.request_id = r.request_id;
       res.model = AbstractSamples(r.samples);
       res.ok = res.model.footprint.size() >= 3;
+      res.rejected = !res.ok;
       abstracts_[id].push_back({tick_ + options_.service_delay_ticks, res});
     }
     for (const auto& r : out.compute_requests) {
@@ -387,8 +394,19 @@ void FakeWorld::Step() {
       ComputeResult res;
       res.request_id = r.request_id;
       res.ok = true;
-      res.plan = PlanFor(r.model, r.k, r.parallel_teams);
-      plans_[r.object_id] = res.plan;
+      res.plan = PlanFor(r.model, r.k, r.parallel_teams, r.wall_indices);
+      std::vector<PlanRecord>& records = plans_[r.object_id];
+      if (r.wall_indices.empty()) {
+        records = {{res.plan, 0}};
+      } else {
+        int offset = 0;
+        for (const PlanRecord& rec : records) {
+          for (const Partition& p : rec.plan.partitions) {
+            offset = std::max(offset, rec.id_offset + p.id + 1);
+          }
+        }
+        records.push_back({res.plan, offset});
+      }
       object_box_[r.object_id] = BoxOf(r.model.footprint);
       computes_[id].push_back({tick_ + options_.service_delay_ticks, res});
     }
@@ -471,12 +489,29 @@ void FakeWorld::CheckInvariants() {
 
 int FakeWorld::covered_boxes() const {
   std::set<int> covered;
-  for (const auto& [object, plan] : plans_) {
+  for (const auto& [object, records] : plans_) {
     auto it = captured_.find(object);
-    if (it == captured_.end()) continue;
+    if (it == captured_.end() || records.empty()) continue;
+    // Every wall of the full plan, with all partitions of one of its plans
+    // captured.
+    std::set<int> walls;
+    for (const Partition& p : records.front().plan.partitions) {
+      walls.insert(p.surface_index);
+    }
     bool all = true;
-    for (const auto& p : plan.partitions)
-      all = all && it->second.contains(p.id);
+    for (int w : walls) {
+      bool wall_covered = false;
+      for (const PlanRecord& rec : records) {
+        bool planned = false, captured = true;
+        for (const Partition& p : rec.plan.partitions) {
+          if (p.surface_index != w) continue;
+          planned = true;
+          captured = captured && it->second.contains(rec.id_offset + p.id);
+        }
+        wall_covered = wall_covered || (planned && captured);
+      }
+      all = all && wall_covered;
+    }
     if (all) covered.insert(object_box_.at(object));
   }
   int n = 0;

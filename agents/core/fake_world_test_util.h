@@ -134,8 +134,14 @@ class FakeWorld {
   std::map<DroneId, std::vector<std::pair<int64_t, CaptureCheckResult>>>
       checks_;
 
-  // Coverage truth: plans handed out per object id, captured partitions.
-  std::map<ObjectId, ConstellationPlan> plans_;
+  // Coverage truth: plans handed out per object id (a full plan, then the
+  // re-plans of given-up walls, whose partitions the auctioneer numbers on
+  // from the highest id it holds), captured partitions.
+  struct PlanRecord {
+    ConstellationPlan plan;
+    int id_offset = 0;
+  };
+  std::map<ObjectId, std::vector<PlanRecord>> plans_;
   std::map<ObjectId, int> object_box_;
   std::map<ObjectId, std::set<int>> captured_;
 

@@ -29,6 +29,10 @@ constexpr double kLegSlackS = 10;
 constexpr double kOverRoofM = 60;
 // The FP follower's slot is re-taken when the leader's moved it this far, m.
 constexpr double kSlotMoveM = 2;
+// An FP follower this far to one side of its leader keeps to that side, m.
+constexpr double kSideKeptM = 1;
+// An FP follower waiting for its leader keeps this far from it, m.
+constexpr double kGiveWayM = 10;
 // The map reaches this far beyond the area (drones may be pushed out), m.
 constexpr double kMapBorderM = 20;
 // The planner's unknown rule, off: a column nobody saw is free unless it
@@ -210,19 +214,40 @@ MotionSetpoint Motion::FollowLeader() {
                                     config_.Ticks(config_.member_timeout_s)) {
     return Explore();
   }
-  if (it == ctx_.peers.end() || it->second.role != Role::kExplore) {
-    return HoverAtCruise();
-  }
+  if (it == ctx_.peers.end()) return HoverAtCruise();
   const Peer& p = it->second;
   const geo::Vec3 at = PeerPositionNow(p);
+  if (p.role != Role::kExplore) {
+    // The leader observes or covers: the follower waits at the cruise
+    // altitude, out of its way (a follower in the formation's slot stands
+    // where the leader's loop round the object starts).
+    const geo::Vec2 away = Xy(ctx_.self.position_m) - Xy(at);
+    if (away.norm() >= kGiveWayM) return HoverAtCruise();
+    const geo::Vec2 dir =
+        away.norm() > 0.1 ? geo::Vec2(away.normalized()) : geo::Vec2(1, 0);
+    const geo::Vec2 to = Xy(at) + dir * kGiveWayM;
+    return Steer(
+        geo::Vec3(0.8 * (to - Xy(ctx_.self.position_m)).x(),
+                  0.8 * (to - Xy(ctx_.self.position_m)).y(),
+                  Clamp(config_.cruise_altitude_m - ctx_.self.position_m.z(),
+                        -config_.climb_speed_mps, config_.climb_speed_mps)),
+        ctx_.self.yaw_rad);
+  }
   geo::Vec2 fwd = Xy(p.velocity_mps);
   fwd = fwd.norm() > 0.5 ? geo::Vec2(fwd.normalized()) : geo::Vec2(1, 0);
   const geo::Vec2 left(-fwd.y(), fwd.x());
   const std::vector<DroneId> team = FpTeam(config_);
   const int slot = static_cast<int>(
       std::find(team.begin(), team.end(), config_.id) - team.begin());
+  // Odd slots on the leader's left, even ones on its right; a follower
+  // already on one side stays there when the leader turns back (the slots
+  // would change sides, and the followers cross each other's way).
+  const double lateral = (Xy(ctx_.self.position_m) - Xy(at)).dot(left);
+  const double sign = std::abs(lateral) > kSideKeptM ? (lateral > 0 ? 1 : -1)
+                      : slot % 2 == 1                ? 1.0
+                                                     : -1.0;
   const double side =
-      (slot % 2 == 1 ? 1.0 : -1.0) * ((slot + 1) / 2) *
+      sign * ((slot + 1) / 2) *
       (config_.min_separation_m + 2 * config_.separation_margin_m);
   geo::Vec3 target = at;
   target.head<2>() += left * side;
@@ -339,6 +364,22 @@ std::vector<geo::ObjectModel> Motion::SeenAround(
 
 // ---------------------------------------------------------------------------
 // Helpers
+
+bool Motion::PeerInAvoidanceRange() const {
+  const nav::OrcaOptions& orca = options_.orca;
+  const double own_speed = Xy(ctx_.self.velocity_mps).norm();
+  for (const nav::NavPeer& n : Peers()) {
+    const double reach =
+        2 * orca.radius_m +
+        orca.time_horizon_s * (own_speed + Xy(n.velocity_mps).norm());
+    if ((Xy(n.position_m) - Xy(ctx_.self.position_m)).norm() < reach &&
+        std::abs(n.position_m.z() - ctx_.self.position_m.z()) <
+            orca.vertical_clear_m) {
+      return true;
+    }
+  }
+  return false;
+}
 
 std::vector<nav::NavPeer> Motion::Peers() const {
   std::vector<nav::NavPeer> out;

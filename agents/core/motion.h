@@ -113,6 +113,14 @@ class Motion {
   // Where the drone last planned to fly to, m.
   const geo::Vec3& target() const { return target_; }
 
+  // Whether a peer is near enough that the avoidance of peers may act on it
+  // within its look-ahead (closer than the two discs plus time_horizon_s at
+  // both speeds, within the vertical clearance): the drone then shares its
+  // state at the control rate, since a peer's position extrapolated over a
+  // quarter second misses an acceleration by up to 0.5 m between two
+  // drones, all of the margin the discs keep beyond the 3 m separation.
+  bool PeerInAvoidanceRange() const;
+
  private:
   std::vector<nav::NavPeer> Peers() const;
   MotionSetpoint FromNav(const nav::NavSetpoint& s) const;

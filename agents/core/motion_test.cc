@@ -213,6 +213,29 @@ TEST(MotionTest, AnExplorerOnTheBorderFliesBackInside) {
   EXPECT_GT(f.ctx.self.position_m.y(), -100 + Base().border_margin_m);
 }
 
+TEST(MotionTest, APeerIsInAvoidanceRangeByDistanceSpeedAndHeight) {
+  Fixture f;
+  Peer p;
+  p.heard_tick = p.state_tick = f.ctx.tick;
+  p.position_m = geo::Vec3(10, 0, 6);
+  f.ctx.peers[2] = p;
+  // Both still: only within the two discs (3.5 m).
+  EXPECT_FALSE(f.motion.PeerInAvoidanceRange());
+  f.ctx.peers[2].position_m = geo::Vec3(3, 0, 6);
+  EXPECT_TRUE(f.motion.PeerInAvoidanceRange());
+  // 10 m off, but closing at 5 m/s within the 4 s look-ahead.
+  f.ctx.peers[2].position_m = geo::Vec3(10, 0, 6);
+  f.ctx.self.velocity_mps = geo::Vec3(5, 0, 0);
+  EXPECT_TRUE(f.motion.PeerInAvoidanceRange());
+  // Far above: left out, as the avoidance leaves it out.
+  f.ctx.peers[2].position_m = geo::Vec3(10, 0, 16);
+  EXPECT_FALSE(f.motion.PeerInAvoidanceRange());
+  // Silent: left out.
+  f.ctx.peers[2].position_m = geo::Vec3(3, 0, 6);
+  f.ctx.peers[2].heard_tick = f.ctx.tick - 1000;
+  EXPECT_FALSE(f.motion.PeerInAvoidanceRange());
+}
+
 TEST(MotionTest, AnFpFollowerTakesItsSlotBesideTheLeader) {
   Config c = Base();
   c.variant = Variant::kFP;
@@ -228,14 +251,29 @@ TEST(MotionTest, AnFpFollowerTakesItsSlotBesideTheLeader) {
   leader.state_tick = f.ctx.tick;
   f.ctx.peers[1] = leader;
   f.motion.FollowLeader();
-  // Slot 1: min_separation + 2 margin = 7 m to the leader's left.
-  EXPECT_NEAR((f.motion.target() - geo::Vec3(0, 17, 6)).norm(), 0, 1e-9);
-  // A leader that no longer explores: hover at the cruise altitude.
+  // 7 m (min_separation + 2 margin) beside the leader, on the side the
+  // follower is on (its right).
+  EXPECT_NEAR((f.motion.target() - geo::Vec3(0, 3, 6)).norm(), 0, 1e-9);
+  // The leader turns back: the follower keeps to its side rather than
+  // cross to the slot on the leader's new right.
+  f.ctx.peers[1].velocity_mps = geo::Vec3(-5, 0, 0);
+  f.motion.FollowLeader();
+  EXPECT_NEAR((f.motion.target() - geo::Vec3(0, 3, 6)).norm(), 0, 1e-9);
+  // Right behind it (no side yet): slot 1 is on the leader's left.
+  f.ctx.self.position_m = geo::Vec3(5, 10, 6);
+  f.motion.FollowLeader();
+  EXPECT_NEAR((f.motion.target() - geo::Vec3(0, 3, 6)).norm(), 0, 1e-9);
+  f.ctx.self.position_m = geo::Vec3(0, 0, 6);
+  // A leader that no longer explores: hover at the cruise altitude, 10 m
+  // or more from it.
   f.ctx.peers[1].role = Role::kCover;
   f.ctx.self.position_m.z() = 5;
   const MotionSetpoint sp = f.motion.FollowLeader();
   EXPECT_EQ(Xy(sp.velocity_mps).norm(), 0);
   EXPECT_NEAR(sp.velocity_mps.z(), 1, 1e-9);
+  // Nearer than 10 m it moves out of the leader's way.
+  f.ctx.self.position_m = geo::Vec3(0, 6, 6);
+  EXPECT_LT(f.motion.FollowLeader().velocity_mps.y(), -1);
 }
 
 }  // namespace

@@ -18,6 +18,15 @@ constexpr double kHeldApproachS = 2;
 constexpr double kWidenMps = 1;
 constexpr double kMaxWidenM = 14;
 constexpr double kUnwidenRate = 0.2;
+// A loop is closed this short of a full turn near its start, or this much
+// past a full turn anywhere, rad.
+constexpr double kLoopSlackRad = 0.35;
+// An observer more than this above the cruise altitude (back from a
+// capture, say) comes down before it approaches: flying towards the object
+// on the way down would cross its roof, m. If the map refuses the descent
+// for this long, the observation is given up, s.
+constexpr double kHighAboveCruiseM = 1.5;
+constexpr double kHighHeldS = 2;
 
 }  // namespace
 
@@ -79,7 +88,12 @@ void Observer::OnObjects(const std::vector<const Detection*>& objects,
     }
     return;
   }
-  if (!roles_.CanStartObserving()) return;
+  if (wait_for_cruise_ &&
+      ctx_.self.position_m.z() - config_.cruise_altitude_m <=
+          kHighAboveCruiseM) {
+    wait_for_cruise_ = false;
+  }
+  if (!roles_.CanStartObserving() || wait_for_cruise_) return;
   for (const Detection* d : objects) {
     if (ctx_.Associate(Xy(d->face_position_m))) continue;
     Start(*d, p);
@@ -90,6 +104,12 @@ void Observer::OnObjects(const std::vector<const Detection*>& objects,
 void Observer::OnAbstractResult(const AbstractResult& r) {
   if (!observation_ || observation_->phase != Phase::kAbstract ||
       observation_->request_id != r.request_id) {
+    return;
+  }
+  if (r.rejected) {
+    // What the loop gathered cannot make a model (the drone flew above the
+    // roof, say): the object is left to be found again.
+    Abandon();
     return;
   }
   if (!r.ok || r.model.footprint.size() < 3) {
@@ -234,6 +254,8 @@ void Observer::Step() {
         return;
       }
       const double gap = o.distance_m - config_.wall_distance_m;
+      v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
+      if (z_err < -kHighAboveCruiseM) break;  // down first, where it is
       // Something between the drone and the wall (a pole) holds it back:
       // follow the wall from here.
       if (std::abs(gap) < 1.0 || gap < 0 || o.held_s > kHeldApproachS) {
@@ -245,7 +267,6 @@ void Observer::Step() {
       }
       v.head<2>() = u * Clamp(0.8 * gap, -config_.follow_speed_mps,
                               config_.cruise_speed_mps);
-      v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
       break;
     }
     case Phase::kCircle: {
@@ -272,8 +293,14 @@ void Observer::Step() {
                     u * Clamp(0.8 * gap, -config_.follow_speed_mps,
                               config_.follow_speed_mps);
       v.z() = Clamp(z_err, -config_.climb_speed_mps, config_.climb_speed_mps);
-      const bool closed = std::abs(o.swept_rad) >= 2 * kPi - 0.35 &&
-                          (pos - o.loop_start_m).norm() <= config_.loop_close_m;
+      // Round once, back where the loop started; or, when it started off
+      // the loop (the approach held back by peers, say), round once and a
+      // little more.
+      const double swept = std::abs(o.swept_rad);
+      const bool closed =
+          (swept >= 2 * kPi - kLoopSlackRad &&
+           (pos - o.loop_start_m).norm() <= config_.loop_close_m) ||
+          swept >= 2 * kPi + kLoopSlackRad;
       if (closed || timed_out) {
         o.phase = Phase::kAscend;
         o.misses = 0;
@@ -324,6 +351,17 @@ void Observer::Step() {
   }
   // Kept clear of peers and of what the map shows.
   sp = motion_.Steer(v, sp.yaw_rad);
+  if (o.phase == Phase::kApproach && z_err < -kHighAboveCruiseM) {
+    // Coming down to the loop's altitude: above a roof the map refuses it.
+    o.high_held_s =
+        sp.velocity_mps.z() > 0.5 * v.z() ? o.high_held_s + config_.tick_s : 0;
+    if (o.high_held_s > kHighHeldS) {
+      wait_for_cruise_ = true;
+      Abandon();
+      sp = motion_.Hover();
+      return;
+    }
+  }
   const double wanted = v.head<2>().norm();
   if (wanted > 0.5 &&
       sp.velocity_mps.head<2>().norm() < kHeldFraction * wanted) {

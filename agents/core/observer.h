@@ -81,6 +81,9 @@ class Observer {
     // Time the wall following has been held back by something in its way
     // (the drone's own map, through Motion::Steer), s; it widens the loop.
     double held_s = 0;
+    // Time the map has refused the descent of an approach from above the
+    // cruise altitude, s.
+    double high_held_s = 0;
     double ascent_altitude_m = 0;
     // Where the ascent started: the drone climbs and descends there, beside
     // the wall, never over the roof, m.
@@ -105,6 +108,10 @@ class Observer {
   Motion& motion_;
   Host& host_;
   int64_t next_object_seq_ = 1;
+  // An observation was given up because the map refused the descent: none
+  // starts again until the drone is back near the cruise altitude (off the
+  // roof, as an explorer).
+  bool wait_for_cruise_ = false;
   std::optional<Observation> observation_;
 };
 

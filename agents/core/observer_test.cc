@@ -6,6 +6,8 @@
 #include <optional>
 #include <vector>
 
+#include "agents/core/nav/testing/synthetic_frames.h"
+
 namespace simcov::agent {
 namespace {
 
@@ -209,6 +211,130 @@ TEST(ObserverTest, AsksAbstractOnlyAfterAClosedLoopAndTheAscent) {
   EXPECT_EQ(sim.host.planned->partitions.size(), 3u);
   EXPECT_NEAR(sim.ctx.self.position_m.z(), 6, 0.5);
   EXPECT_EQ(sim.roles.role(), Role::kExplore);
+}
+
+TEST(ObserverTest, AnObserverHighAboveTheCruiseAltitudeComesDownFirst) {
+  // Back from a capture 8 m higher up, the drone sees the object on its
+  // way down: it descends where it is and approaches only near the loop's
+  // altitude, so that it never crosses the roof on the way.
+  Sim sim;
+  sim.ctx.self.position_m.z() = 14;
+  const TickOutput first = sim.Tick();
+  ASSERT_TRUE(sim.observer.observing());
+  EXPECT_LT(first.setpoint.velocity_mps.z(), 0);
+  bool approached = false;
+  for (int i = 0; i < 200 && !approached; ++i) {
+    const TickOutput out = sim.Tick();
+    approached = out.setpoint.velocity_mps.head<2>().norm() > 0.5;
+    if (approached) {
+      EXPECT_LT(sim.ctx.self.position_m.z(), 6 + 1.5 + 0.3);
+    } else {
+      EXPECT_NEAR(sim.ctx.self.position_m.x(), -25, 1e-9);
+    }
+  }
+  EXPECT_TRUE(approached);
+}
+
+TEST(ObserverTest, AnObserverThatCannotComeDownGivesUp) {
+  // Above a roof its map knows, the descent is refused: the observation is
+  // withdrawn within seconds and the drone explores on (off the roof).
+  Sim sim;
+  for (const nav::MapFrame& f :
+       nav::testing::Survey({nav::testing::Box(-30, -5, -20, 5, 10)},
+                            geo::Vec2(-60, -60), geo::Vec2(60, 60), 30)) {
+    sim.nav.OnFrame(f);
+  }
+  sim.ctx.self.position_m.z() = 14;
+  bool gave_up = false;
+  for (int i = 0; i < 100 && !gave_up; ++i) {
+    const TickOutput out = sim.Tick();
+    gave_up = FindAnnouncement(out) && FindAnnouncement(out)->withdrawn;
+  }
+  EXPECT_TRUE(gave_up);
+  EXPECT_FALSE(sim.observer.observing());
+  EXPECT_EQ(sim.roles.role(), Role::kExplore);
+  EXPECT_GT(sim.ctx.self.position_m.z(), 10 + 3);
+  // Up there it does not start again at the next frame...
+  for (int i = 0; i < 8; ++i) sim.Tick();
+  EXPECT_FALSE(sim.observer.observing());
+  // ... but once it is back at the cruise altitude.
+  sim.ctx.self.position_m = geo::Vec3(-25, 12, 6);
+  for (int i = 0; i < 8; ++i) sim.Tick();
+  EXPECT_TRUE(sim.observer.observing());
+}
+
+TEST(ObserverTest, SamplesTheServiceRefusesEndTheObservation) {
+  // Abstract answers that the loop's samples cannot make a model: asking
+  // again with the same samples would never end, so the object is
+  // withdrawn and the drone explores on.
+  Sim sim;
+  std::optional<AbstractRequest> request;
+  for (int i = 0; i < 20000 && !request; ++i) {
+    const TickOutput out = sim.Tick();
+    if (!out.abstract_requests.empty()) request = out.abstract_requests[0];
+  }
+  ASSERT_TRUE(request.has_value());
+  AbstractResult refused;
+  refused.request_id = request->request_id;
+  refused.rejected = true;
+  TickOutput out;
+  sim.ctx.out = &out;
+  sim.observer.OnAbstractResult(refused);
+  sim.ctx.out = nullptr;
+  EXPECT_FALSE(sim.observer.observing());
+  EXPECT_EQ(sim.roles.role(), Role::kExplore);
+  const ObjectAnnouncement* a = FindAnnouncement(out);
+  ASSERT_NE(a, nullptr);
+  EXPECT_TRUE(a->withdrawn);
+  EXPECT_FALSE(sim.ctx.known.contains(request->object_id));
+}
+
+TEST(ObserverTest, AFailedAbstractCallIsAskedAgain) {
+  Sim sim;
+  std::optional<AbstractRequest> request;
+  for (int i = 0; i < 20000 && !request; ++i) {
+    const TickOutput out = sim.Tick();
+    if (!out.abstract_requests.empty()) request = out.abstract_requests[0];
+  }
+  ASSERT_TRUE(request.has_value());
+  AbstractResult failed;  // the call itself failed (a timeout, say)
+  failed.request_id = request->request_id;
+  TickOutput out;
+  sim.ctx.out = &out;
+  sim.observer.OnAbstractResult(failed);
+  sim.ctx.out = nullptr;
+  EXPECT_TRUE(sim.observer.observing());
+  std::optional<AbstractRequest> again;
+  const int ticks = sim.ctx.config.Ticks(sim.ctx.config.service_retry_s) + 10;
+  for (int i = 0; i < ticks && !again; ++i) {
+    const TickOutput o = sim.Tick(/*frames=*/false);
+    if (!o.abstract_requests.empty()) again = o.abstract_requests[0];
+  }
+  ASSERT_TRUE(again.has_value());
+  EXPECT_NE(again->request_id, request->request_id);
+  EXPECT_EQ(again->samples.size(), request->samples.size());
+}
+
+TEST(ObserverTest, ALoopStartedOffTheWallDistanceClosesAfterAFullTurn) {
+  // The wall following starts 0.5 m from the wall (the drone came too
+  // close): the loop at the wall distance never passes there again, and
+  // it closes a little past one full turn.
+  Sim sim;
+  sim.ctx.self.position_m = geo::Vec3(-5.5, 0, 6);
+  double swept = 0;
+  double last = kPi;
+  std::optional<int> asked_at;
+  for (int i = 0; i < 20000 && !asked_at; ++i) {
+    const TickOutput out = sim.Tick();
+    const geo::Vec2 pos = Xy(sim.ctx.self.position_m);
+    const double now = std::atan2(pos.y(), pos.x());
+    swept += Wrap(now - last);
+    last = now;
+    if (!out.abstract_requests.empty()) asked_at = i;
+  }
+  ASSERT_TRUE(asked_at.has_value());
+  EXPECT_GE(std::abs(swept), 2 * kPi - 0.35);
+  EXPECT_LT(std::abs(swept), 2 * kPi + 1.0);
 }
 
 TEST(ObserverTest, AWallLostForGoodEndsTheLoopAtTheTimeout) {

@@ -129,6 +129,27 @@ Decision DecisionFor(const ConstellationOffer& offer,
 
 // --- Bidder side ------------------------------------------------------------
 
+TEST(HeartbeatTest, FourTimesASecondAloneAndEveryTickBesideAPeer) {
+  FakeWorld world(WorldOptions{}, {}, BaseConfig(Variant::kOB, 2), 1, 2);
+  RunTicks(world, 20);
+  // No peer heard: one heartbeat every quarter second.
+  int64_t from = world.tick();
+  RunTicks(world, 40);
+  const Config c = BaseConfig(Variant::kOB, 2);
+  const double quarter = c.Ticks(c.message_period_s / 4);
+  EXPECT_NEAR(static_cast<double>(SentBy1<Heartbeat>(world, from).size()),
+              40 / quarter, 1.0);
+  // A peer 3 m off, still: its state is shared at the control rate.
+  from = world.tick();
+  for (int i = 0; i < 40; ++i) {
+    Heartbeat h;
+    h.position_m = world.state(1).position_m + geo::Vec3(3, 0, 0);
+    world.Inject(2, 0, h);
+    world.Step();
+  }
+  EXPECT_GE(SentBy1<Heartbeat>(world, from).size(), 38u);
+}
+
 class BidderTest : public ::testing::Test {
  protected:
   BidderTest() : world_(WorldOptions{}, {}, BaseConfig(Variant::kOB, 2), 1, 3) {

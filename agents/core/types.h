@@ -129,6 +129,9 @@ struct AbstractRequest {
 struct AbstractResult {
   RequestId request_id = 0;
   bool ok = false;  // false when the call failed; the agent retries
+  // The service refused the samples themselves (too few wall points, say):
+  // asking again with the same samples cannot succeed.
+  bool rejected = false;
   geo::ObjectModel model;
 };
 struct ComputeRequest {

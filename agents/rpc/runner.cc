@@ -273,6 +273,7 @@ AbstractResult Runner::CallAbstract(const AbstractRequest& request) {
   if (!status.ok()) {
     spdlog::warn("drone {}: Abstract failed: {}", options_.config.id,
                  status.error_message());
+    out.rejected = status.error_code() == grpc::StatusCode::INVALID_ARGUMENT;
     return out;
   }
   out.ok = true;

@@ -214,6 +214,9 @@ class Navigator {
                      const std::vector<NavPeer>& peers);
   // The nearest point within backoff_search_m reached without coming nearer
   // to what blocks `p`, and clear with its surroundings seen.
+  // The largest clearance `p` keeps from what the map shows (at least
+  // 0.05 m), a little under it, m.
+  double KeptClearance(const geo::Vec3& p) const;
   std::optional<geo::Vec3> BackOffTarget(const geo::Vec3& p) const;
 
   // Path geometry.

@@ -410,16 +410,20 @@ Navigator::Command Navigator::Hover(const geo::Vec3& p, double yaw,
   return c;
 }
 
-std::optional<geo::Vec3> Navigator::BackOffTarget(const geo::Vec3& p) const {
-  // How near `p` is to what blocks it: the largest clearance it keeps.
+double Navigator::KeptClearance(const geo::Vec3& p) const {
   PlannerOptions tight = options_.planner;
   double lo = 0, hi = options_.planner.clearance_m;
   for (int i = 0; i < 8; ++i) {
     tight.clearance_m = (lo + hi) / 2;
     (IsClear(map_, p, p, tight) ? lo : hi) = tight.clearance_m;
   }
-  // The way out may not come nearer than that.
-  tight.clearance_m = std::max(0.98 * lo, 0.05);
+  return std::max(0.98 * lo, 0.05);
+}
+
+std::optional<geo::Vec3> Navigator::BackOffTarget(const geo::Vec3& p) const {
+  // The way out may not come nearer what blocks `p` than `p` is.
+  PlannerOptions tight = options_.planner;
+  tight.clearance_m = KeptClearance(p);
   const int cx = map_.CellX(p.x()), cy = map_.CellY(p.y());
   const int r =
       static_cast<int>(std::ceil(options_.backoff_search_m / map_.cell_m()));
@@ -459,13 +463,15 @@ NavSetpoint Navigator::Finish(const geo::Vec3& p, const geo::Vec3& v, Command c,
   geo::Vec2 h = OrcaVelocity(p, v.head<2>(), preferred, others, options_.orca);
   if (!c.checked || (h - preferred).norm() > 1e-3) {
     // The motion ORCA (or a hold) asks for must stop within known clear
-    // space; else the fastest speed along it that does, or none.
+    // space; else the fastest speed along it that does, or none. Backing
+    // off (inside the clearance already), within the clearance it keeps.
+    PlannerOptions rule = options_.planner;
+    if (!c.check_motion) rule.clearance_m = KeptClearance(p);
     const double speed = h.norm();
     if (speed > 1e-3) {
       const geo::Vec2 dir = h / speed;
       auto clear = [&](double s) {
-        return SegmentClear(map_, p, p + At(dir * StopDistance(s), 0), p,
-                            options_.planner);
+        return SegmentClear(map_, p, p + At(dir * StopDistance(s), 0), p, rule);
       };
       if (!clear(speed)) {
         double lo = 0, hi = speed;

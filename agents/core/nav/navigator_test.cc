@@ -700,6 +700,29 @@ TEST(NavigatorTest, BacksOffFromAWallItStartsTooNear) {
   EXPECT_GE(f.min_scene_m, 2.0 - 1e-6);
 }
 
+TEST(NavigatorTest, BacksOffFromAWallWhileAPeerIsAvoided) {
+  // As above, with a peer hovering 8 m west, in the way out: avoiding it
+  // alters the back-off's velocity, which must still be flown (within the
+  // clearance the drone keeps), not stopped for starting inside the
+  // clearance.
+  const geo::Vec3 start(-11.7, 0.5, 6);
+  std::vector<Flight> flights;
+  flights.emplace_back(At(start, M_PI), Hold({-11.7, -20, 6}, M_PI));
+  flights.emplace_back(At({-19.7, 1.5, 6}, M_PI), Hold({-19.7, 1.5, 6}, M_PI));
+  Survey({kBlock}, &flights[0].nav);
+  Survey({kBlock}, &flights[1].nav);
+  Fly({kBlock}, &flights, 40);
+  const Flight& f = flights[0];
+  Dump(f);
+  const double backing_s = CountStatus(f, NavStatus::kBackingOff) * kTickS;
+  std::printf("[ backing off, peer ] %s; backing off %.2f s\n",
+              Report(f).c_str(), backing_s);
+  EXPECT_EQ(f.trace.front().status, NavStatus::kBackingOff);
+  EXPECT_LT(backing_s, 10);
+  EXPECT_LT(f.arrival_s, 40);
+  EXPECT_GE(f.min_scene_m, 2.0 - 1e-6);
+}
+
 TEST(NavigatorTest, GoesRoundAPeerHoldingTheViewpointBesideItsOwn) {
   // A teammate holds the viewpoint 4 m short of this drone's own; a wall
   // 8 m west of it leaves no room to pass between (3.5 m from each): the
