@@ -99,6 +99,23 @@ struct Sim {
     return out;
   }
 
+  // Ticks (with frames) until the observer asks Abstract.
+  std::optional<AbstractRequest> UntilAbstractRequest() {
+    for (int i = 0; i < 20000; ++i) {
+      const TickOutput out = Tick();
+      if (!out.abstract_requests.empty()) return out.abstract_requests[0];
+    }
+    return std::nullopt;
+  }
+  // Abstract's answer, between ticks; what the observer sent on it.
+  TickOutput Deliver(const AbstractResult& r) {
+    TickOutput out;
+    ctx.out = &out;
+    observer.OnAbstractResult(r);
+    ctx.out = nullptr;
+    return out;
+  }
+
   AgentContext ctx;
   FakeHost host;
   RoleMachine roles;
@@ -178,10 +195,7 @@ TEST(ObserverTest, AsksAbstractOnlyAfterAClosedLoopAndTheAscent) {
   model.ok = true;
   model.model.footprint = {{-5, -5}, {5, -5}, {5, 5}, {-5, 5}};
   model.model.height_m = kHeightM;
-  TickOutput out;
-  sim.ctx.out = &out;
-  sim.observer.OnAbstractResult(model);
-  sim.ctx.out = nullptr;
+  const TickOutput out = sim.Deliver(model);
   const ObjectAnnouncement* a = FindAnnouncement(out);
   ASSERT_NE(a, nullptr);
   ASSERT_TRUE(a->model.has_value());
@@ -268,19 +282,12 @@ TEST(ObserverTest, SamplesTheServiceRefusesEndTheObservation) {
   // again with the same samples would never end, so the object is
   // withdrawn and the drone explores on.
   Sim sim;
-  std::optional<AbstractRequest> request;
-  for (int i = 0; i < 20000 && !request; ++i) {
-    const TickOutput out = sim.Tick();
-    if (!out.abstract_requests.empty()) request = out.abstract_requests[0];
-  }
+  const std::optional<AbstractRequest> request = sim.UntilAbstractRequest();
   ASSERT_TRUE(request.has_value());
   AbstractResult refused;
   refused.request_id = request->request_id;
   refused.rejected = true;
-  TickOutput out;
-  sim.ctx.out = &out;
-  sim.observer.OnAbstractResult(refused);
-  sim.ctx.out = nullptr;
+  const TickOutput out = sim.Deliver(refused);
   EXPECT_FALSE(sim.observer.observing());
   EXPECT_EQ(sim.roles.role(), Role::kExplore);
   const ObjectAnnouncement* a = FindAnnouncement(out);
@@ -291,18 +298,11 @@ TEST(ObserverTest, SamplesTheServiceRefusesEndTheObservation) {
 
 TEST(ObserverTest, AFailedAbstractCallIsAskedAgain) {
   Sim sim;
-  std::optional<AbstractRequest> request;
-  for (int i = 0; i < 20000 && !request; ++i) {
-    const TickOutput out = sim.Tick();
-    if (!out.abstract_requests.empty()) request = out.abstract_requests[0];
-  }
+  const std::optional<AbstractRequest> request = sim.UntilAbstractRequest();
   ASSERT_TRUE(request.has_value());
   AbstractResult failed;  // the call itself failed (a timeout, say)
   failed.request_id = request->request_id;
-  TickOutput out;
-  sim.ctx.out = &out;
-  sim.observer.OnAbstractResult(failed);
-  sim.ctx.out = nullptr;
+  sim.Deliver(failed);
   EXPECT_TRUE(sim.observer.observing());
   std::optional<AbstractRequest> again;
   const int ticks = sim.ctx.config.Ticks(sim.ctx.config.service_retry_s) + 10;
