@@ -226,12 +226,7 @@ MotionSetpoint Motion::FollowLeader() {
     const geo::Vec2 dir =
         away.norm() > 0.1 ? geo::Vec2(away.normalized()) : geo::Vec2(1, 0);
     const geo::Vec2 to = Xy(at) + dir * kGiveWayM;
-    return Steer(
-        geo::Vec3(0.8 * (to - Xy(ctx_.self.position_m)).x(),
-                  0.8 * (to - Xy(ctx_.self.position_m)).y(),
-                  Clamp(config_.cruise_altitude_m - ctx_.self.position_m.z(),
-                        -config_.climb_speed_mps, config_.climb_speed_mps)),
-        ctx_.self.yaw_rad);
+    return AtCruise(0.8 * (to - Xy(ctx_.self.position_m)));
   }
   geo::Vec2 fwd = Xy(p.velocity_mps);
   fwd = fwd.norm() > 0.5 ? geo::Vec2(fwd.normalized()) : geo::Vec2(1, 0);
@@ -275,9 +270,11 @@ MotionSetpoint Motion::Hover() {
   return Steer(geo::Vec3::Zero(), ctx_.self.yaw_rad);
 }
 
-MotionSetpoint Motion::HoverAtCruise() {
+MotionSetpoint Motion::HoverAtCruise() { return AtCruise(geo::Vec2::Zero()); }
+
+MotionSetpoint Motion::AtCruise(const geo::Vec2& horizontal_mps) {
   return Steer(
-      geo::Vec3(0, 0,
+      geo::Vec3(horizontal_mps.x(), horizontal_mps.y(),
                 Clamp(config_.cruise_altitude_m - ctx_.self.position_m.z(),
                       -config_.climb_speed_mps, config_.climb_speed_mps)),
       ctx_.self.yaw_rad);

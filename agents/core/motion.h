@@ -123,6 +123,9 @@ class Motion {
 
  private:
   std::vector<nav::NavPeer> Peers() const;
+  // Horizontal velocity `horizontal_mps`, climbing or descending to the
+  // cruise altitude, heading kept; through Steer.
+  MotionSetpoint AtCruise(const geo::Vec2& horizontal_mps);
   MotionSetpoint FromNav(const nav::NavSetpoint& s) const;
   // Where peer `p` is now, extrapolated from its last state (at most 2 s).
   geo::Vec3 PeerPositionNow(const Peer& p) const;
