@@ -404,33 +404,33 @@ std::vector<Mission> Missions() {
   const std::vector<uint64_t> hashes = {
       // AD, OB, SB, FP; each k = 1, 2, 3; each seed 1, 2.
       // AD
-      0x359ebee78fbe3d14ULL,
-      0x9f31ef166217306bULL,
-      0xd97c9e385432560dULL,
-      0x8eabd1901fa762eeULL,
-      0xb6eb889444b35de9ULL,
-      0x2db2aafabaffe02dULL,
+      0xdf7dd706609bfdadULL,
+      0xd61e81e93030650bULL,
+      0xabb80f0adb58428cULL,
+      0x0e531e612896be6dULL,
+      0x8d72fe74848f4a89ULL,
+      0xd3fdfdf6e4ce58eaULL,
       // OB
-      0xb043ab57015773b4ULL,
-      0x38f5e14106bb59a1ULL,
-      0x6950e342208c69f0ULL,
-      0xc1416a8b8fd06933ULL,
-      0x9401eb6905481cffULL,
-      0x65bfdf02f720bf03ULL,
+      0x1f831b9e09d9b0ccULL,
+      0x531946bad212fbaaULL,
+      0x47a6bff0a63525f8ULL,
+      0x64538c2a343718faULL,
+      0xebf60c3170d449b4ULL,
+      0x57055ab2cb267009ULL,
       // SB
-      0xfe5fb8fad784b117ULL,
-      0x9b0548c8f90976d2ULL,
-      0x5d4d4241fbae0e28ULL,
-      0xa333b00226dba3e5ULL,
-      0x113c81f1e88010ebULL,
-      0x29415a22d4801663ULL,
+      0x2bcc3e620b7df6d4ULL,
+      0xd1024dec0ef13c8aULL,
+      0x0ef94d69ec66f026ULL,
+      0x0b175657c8dc3250ULL,
+      0x2c2db60e87e509c8ULL,
+      0x83b2184d951d8e95ULL,
       // FP
-      0x1ac3af7179f8d6a5ULL,
-      0x3ddb4222ddd15b70ULL,
-      0x257b5dcd8b47cfb6ULL,
-      0x75ce774b902d24beULL,
-      0x330ed31888f866aeULL,
-      0xbd890959e8cdb209ULL,
+      0x993ed3c0af61e19bULL,
+      0xbab150b5a645c66aULL,
+      0xa02694c76ea33d39ULL,
+      0x376023d567aa7f39ULL,
+      0x9eb3761743d4066bULL,
+      0x5a8a273afb8fd666ULL,
   };
   size_t next = 0;
   for (Variant v : {Variant::kAD, Variant::kOB, Variant::kSB, Variant::kFP}) {
@@ -453,13 +453,13 @@ std::vector<Mission> Missions() {
        .seed = 3,
        .loss = 0.3,
        .latency_ticks = 3,
-       .expected = 0x13b545fd3916f01bULL});
+       .expected = 0x2bc82f5b369a5429ULL});
   add({.name = "OB_k2_loss",
        .variant = Variant::kOB,
        .seed = 4,
        .loss = 0.3,
        .latency_ticks = 3,
-       .expected = 0x7c6591d6ec95d275ULL});
+       .expected = 0x268ee2dc27382942ULL});
   add({.name = "SB_k3_loss",
        .variant = Variant::kSB,
        .k = 3,
@@ -467,39 +467,39 @@ std::vector<Mission> Missions() {
        .seed = 5,
        .loss = 0.2,
        .latency_ticks = 2,
-       .expected = 0xc45d51f0de4f4309ULL});
+       .expected = 0x8149e60b30a99092ULL});
   add({.name = "AD_k2_member_fails",
        .seed = 3,
        .kill = 2,
        .kill_s = 150,
-       .expected = 0xee75f6fb48dfd034ULL});
+       .expected = 0xd1299467b6074948ULL});
   add({.name = "FP_k2_leader_fails",
        .variant = Variant::kFP,
        .seed = 3,
        .kill = 1,
        .kill_s = 60,
-       .expected = 0x9f89e6ae7a66f1e5ULL});
+       .expected = 0xf8e399b11864980dULL});
   add({.name = "AD_k2_explored_end",
        .seed = 5,
        .max_s = 3000,
        .end_explored = true,
-       .expected = 0xa7c9e9a9690fa302ULL});
+       .expected = 0xae239c105a8dce99ULL});
   add({.name = "OB_k2_wall_never_passes",
        .variant = Variant::kOB,
        .seed = 5,
        .fail_south_wall = true,
-       .expected = 0xa2b3a37224786b4fULL});
+       .expected = 0xe3c5a8d8778379e8ULL});
   add({.name = "AD_k3_crowded",
        .k = 3,
        .drones = 8,
        .seed = 6,
        .crowded = true,
-       .expected = 0xcf85f6f95c551375ULL});
+       .expected = 0x3779a2a13699379cULL});
   add({.name = "SB_k2_crowded",
        .variant = Variant::kSB,
        .seed = 7,
        .crowded = true,
-       .expected = 0x9fc4edef7f0dd25aULL});
+       .expected = 0x8bb1a287993cca81ULL});
   return out;
 }
 

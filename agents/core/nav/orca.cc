@@ -166,10 +166,11 @@ std::size_t SolvePlanes(const std::vector<HalfPlane>& planes, double max_speed,
 }
 
 // The 3-D linear program of the crowded case: from planes[first_failed] on,
-// the velocity in the speed disc whose largest violation of any plane,
-// max(offset - normal . v), is least (the paper's program for densely
-// packed conditions). `result` enters meeting planes[0, first_failed).
-void SolveLeastViolation(const std::vector<HalfPlane>& planes,
+// the velocity in the speed disc and the first `hard` planes whose largest
+// violation of any other plane, max(offset - normal . v), is least (the
+// paper's program for densely packed conditions). `result` enters meeting
+// planes[0, first_failed), and first_failed >= hard.
+void SolveLeastViolation(const std::vector<HalfPlane>& planes, std::size_t hard,
                          std::size_t first_failed, double max_speed,
                          geo::Vec2& result) {
   double violation = 0;
@@ -179,9 +180,10 @@ void SolveLeastViolation(const std::vector<HalfPlane>& planes,
     if (plane.offset - plane.normal.dot(result) <= violation) continue;
     // Among velocities that violate no earlier plane more than this one,
     // go as far into this one as the speed disc lets. Plane j violated no
-    // more than plane i is (n_j - n_i) . v >= offset_j - offset_i.
-    projected.clear();
-    for (std::size_t j = 0; j < i; ++j) {
+    // more than plane i is (n_j - n_i) . v >= offset_j - offset_i; the
+    // hard planes are kept as they are.
+    projected.assign(planes.begin(), planes.begin() + hard);
+    for (std::size_t j = hard; j < i; ++j) {
       const geo::Vec2 normal = planes[j].normal - plane.normal;
       const double length = normal.norm();
       // Same normal: the two violations differ by a constant, and plane j's
@@ -198,6 +200,30 @@ void SolveLeastViolation(const std::vector<HalfPlane>& planes,
     }
     violation = plane.offset - plane.normal.dot(result);
   }
+}
+
+// `v` no faster than `max_speed`, same direction.
+geo::Vec2 Capped(const geo::Vec2& v, double max_speed) {
+  return v.squaredNorm() > max_speed * max_speed
+             ? geo::Vec2(max_speed * v.normalized())
+             : v;
+}
+
+// The sides of the regular polygon inscribed in the disc of radius
+// velocity_reach_mps around `velocity_mps`: (v - c) . n_k >= -R cos(pi/N).
+std::vector<HalfPlane> ReachPlanes(const geo::Vec2& velocity_mps,
+                                   const OrcaOptions& options) {
+  constexpr int kSides = 16;
+  const double apothem =
+      options.velocity_reach_mps * std::cos(std::acos(-1.0) / kSides);
+  std::vector<HalfPlane> planes;
+  planes.reserve(kSides);
+  for (int k = 0; k < kSides; ++k) {
+    const double angle = 2 * std::acos(-1.0) * k / kSides;
+    const geo::Vec2 inward(-std::cos(angle), -std::sin(angle));
+    planes.push_back({inward, inward.dot(velocity_mps) - apothem});
+  }
+  return planes;
 }
 
 absl::Status Positive(const char* name, double value) {
@@ -217,7 +243,8 @@ absl::Status OrcaOptions::Validate() const {
         {"max_speed_mps", max_speed_mps},
         {"vertical_clear_m", vertical_clear_m},
         {"neighbour_range_m", neighbour_range_m},
-        {"tick_s", tick_s}}) {
+        {"tick_s", tick_s},
+        {"velocity_reach_mps", velocity_reach_mps}}) {
     if (absl::Status status = Positive(name, value); !status.ok()) {
       return status;
     }
@@ -254,20 +281,39 @@ geo::Vec2 OrcaVelocity(const geo::Vec3& self_m, const geo::Vec2& velocity_mps,
       neighbours.begin(), neighbours.end(),
       [&key](const OrcaPeer* a, const OrcaPeer* b) { return key(a) < key(b); });
 
-  std::vector<HalfPlane> planes;
-  planes.reserve(neighbours.size());
+  std::vector<HalfPlane> orca;
+  orca.reserve(neighbours.size());
   for (const OrcaPeer* peer : neighbours) {
-    planes.push_back(OrcaHalfPlane(peer->position_m.head<2>() - self_xy,
-                                   velocity_mps - peer->velocity_mps.head<2>(),
-                                   velocity_mps, options));
+    orca.push_back(OrcaHalfPlane(peer->position_m.head<2>() - self_xy,
+                                 velocity_mps - peer->velocity_mps.head<2>(),
+                                 velocity_mps, options));
   }
 
   const double max_speed = options.max_speed_mps;
   geo::Vec2 result;
-  const std::size_t failed = SolvePlanes(planes, max_speed, preferred_mps,
-                                         Objective::kNearest, result);
-  if (failed < planes.size()) {
-    SolveLeastViolation(planes, failed, max_speed, result);
+  std::size_t failed =
+      SolvePlanes(orca, max_speed, preferred_mps, Objective::kNearest, result);
+  if (failed < orca.size() || result != Capped(preferred_mps, max_speed)) {
+    // A neighbour constrains the velocity: the answer must lie within
+    // reach of the present velocity, else the drone would still be flying
+    // the old one when the constraint is next computed. The reach disc is
+    // an inscribed polygon, its sides hard planes ahead of ORCA's.
+    std::vector<HalfPlane> planes = ReachPlanes(velocity_mps, options);
+    const std::size_t hard = planes.size();
+    geo::Vec2 reachable;
+    if (SolvePlanes(planes, max_speed, preferred_mps, Objective::kNearest,
+                    reachable) == hard) {
+      planes.insert(planes.end(), orca.begin(), orca.end());
+      failed = SolvePlanes(planes, max_speed, preferred_mps,
+                           Objective::kNearest, result);
+      if (failed < planes.size()) {
+        SolveLeastViolation(planes, hard, failed, max_speed, result);
+      }
+    } else if (failed < orca.size()) {
+      // Faster than max_speed_mps by more than the reach (a velocity the
+      // airframe never holds): ORCA alone.
+      SolveLeastViolation(orca, 0, failed, max_speed, result);
+    }
   }
   // The programs keep |result| <= max_speed up to rounding; make it exact.
   const double speed = result.norm();

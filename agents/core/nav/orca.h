@@ -30,6 +30,14 @@ struct OrcaOptions {
   double vertical_clear_m = 3.5;  // peers this far above/below are ignored
   double neighbour_range_m = 25;  // peers horizontally farther are ignored, m
   double tick_s = 0.05;           // control period (ORCA's time step), s
+  // While a neighbour constrains it, the velocity chosen lies within this
+  // of the present one (m/s). ORCA assumes the new velocity is flown at
+  // once; an airframe limited to an acceleration a reaches one dv away
+  // after dv / a, drifting up to dv^2 / (2 a) off the track ORCA planned,
+  // and a velocity out of reach can flip the side a pair passes on before
+  // either gets there. 1.5 m/s at 4 m/s^2: 0.28 m, inside the margin
+  // radius_m leaves beyond the 3 m separation.
+  double velocity_reach_mps = 1.5;
   // OK when every field is finite and positive; names the bad field.
   absl::Status Validate() const;
 };
@@ -42,14 +50,18 @@ struct OrcaPeer {
 // The horizontal velocity (m/s) for a drone at `self_m` moving at
 // `velocity_mps` that wants `preferred_mps`; never faster than
 // max_speed_mps, and `preferred_mps` (capped) itself when no neighbour
-// constrains it. Discs that already overlap are given a velocity that parts
-// them within one tick_s, as far as max_speed_mps allows. The order of
-// `peers` does not change the result. `peers` excludes the drone itself: a
-// peer at the same place moving alike cannot be told apart, and is avoided
-// towards +x.
+// constrains it. When one does, the result lies within velocity_reach_mps
+// of `velocity_mps` (inside the 16-sided polygon inscribed in that circle),
+// the least violation within reach when no velocity there meets every
+// neighbour. Discs that already overlap are given a velocity that parts
+// them within one tick_s, as far as the reach and max_speed_mps allow. The
+// order of `peers` does not change the result. `peers` excludes the drone
+// itself: a peer at the same place moving alike cannot be told apart, and
+// is avoided towards +x.
 //
 // The separation assumes each drone flies its setpoint at once; an airframe
-// that follows it with a lag uses up part of the margin radius_m leaves.
+// that follows it with a lag or an acceleration limit uses up part of the
+// margin radius_m leaves, bounded by the reach.
 //
 // REQUIRES: options.Validate().ok().
 geo::Vec2 OrcaVelocity(const geo::Vec3& self_m, const geo::Vec2& velocity_mps,

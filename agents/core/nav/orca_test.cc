@@ -21,6 +21,11 @@ constexpr double kAltitudeM = 30;
 // Required separation between two drones (m); OrcaOptions keeps 3.5 m.
 constexpr double kSeparationM = 3.0;
 constexpr double kArriveM = 0.5;
+// How fast a drone at rest may go along x (or y) while a neighbour
+// constrains it: the inner radius of the 16-sided polygon inscribed in the
+// circle of OrcaOptions::velocity_reach_mps.
+const double kReachAlongSideMps =
+    OrcaOptions{}.velocity_reach_mps * std::cos(std::acos(-1.0) / 16);
 
 // Preferred velocity: straight at the goal at the maximum speed, slowing
 // down linearly within `slow_m` of it.
@@ -52,13 +57,32 @@ struct SimResult {
   std::vector<geo::Vec2> trajectory;  // every position at every tick
 };
 
+// How a drone follows its setpoint: exactly when both are 0; with a
+// first-order lag of time constant `lag_s` (v += (setpoint - v) tick /
+// lag_s); or, like the world's airframes, changing its velocity by at most
+// accel_mps2 x tick per tick.
+struct Follow {
+  double lag_s = 0;
+  double accel_mps2 = 0;
+};
+
+std::string Name(const Follow& follow) {
+  char name[64];
+  if (follow.accel_mps2 > 0) {
+    std::snprintf(name, sizeof name, "acceleration %.1f m/s^2",
+                  follow.accel_mps2);
+  } else {
+    std::snprintf(name, sizeof name, "lag %.1f s", follow.lag_s);
+  }
+  return name;
+}
+
 // Every drone runs OrcaVelocity on the positions and velocities of the
 // others at the start of each tick (all at once, as if broadcast), then
-// follows the setpoint: exactly when `lag_s` is 0, else with a first-order
-// lag of time constant `lag_s` (v += (setpoint - v) tick / lag_s), and moves
-// at its new velocity for one tick.
-SimResult Simulate(std::vector<Drone> drones, double duration_s, double lag_s,
-                   const OrcaOptions& options = {}) {
+// follows the setpoint as `follow` says and moves at its new velocity for
+// one tick.
+SimResult Simulate(std::vector<Drone> drones, double duration_s,
+                   const Follow& follow, const OrcaOptions& options = {}) {
   SimResult result;
   const std::size_t n = drones.size();
   result.arrival_s.assign(n, std::numeric_limits<double>::infinity());
@@ -90,10 +114,16 @@ SimResult Simulate(std::vector<Drone> drones, double duration_s, double lag_s,
     for (std::size_t i = 0; i < n; ++i) {
       Drone& d = drones[i];
       before[i] = d.position_m;
-      if (lag_s == 0) {
-        d.velocity_mps = setpoints[i];
+      if (follow.accel_mps2 > 0) {
+        geo::Vec2 change = setpoints[i] - d.velocity_mps;
+        const double most = follow.accel_mps2 * kTickS;
+        if (change.norm() > most) change *= most / change.norm();
+        d.velocity_mps += change;
+      } else if (follow.lag_s > 0) {
+        d.velocity_mps +=
+            (setpoints[i] - d.velocity_mps) * (kTickS / follow.lag_s);
       } else {
-        d.velocity_mps += (setpoints[i] - d.velocity_mps) * (kTickS / lag_s);
+        d.velocity_mps = setpoints[i];
       }
       d.position_m += d.velocity_mps * kTickS;
       result.trajectory.push_back(d.position_m);
@@ -129,21 +159,25 @@ std::string Report(const SimResult& r) {
   return out;
 }
 
-// Runs `drones` for `duration_s` with exact following and with a 0.5 s lag;
-// every drone must come within kArriveM of its goal before `arrive_by_s` and
-// be there at the end, and no two may come closer than kSeparationM. With
-// exact following ORCA's own guarantee, 2 x radius_m, must hold too, up to
-// what a discrete step lets through.
+// The airframes' acceleration limit in the world (WorldConfig).
+constexpr double kAccelMps2 = 4;
+
+// Runs `drones` for `duration_s` with exact following, with a 0.5 s lag and
+// limited to kAccelMps2; every drone must come within kArriveM of its goal
+// before `arrive_by_s` and be there at the end, and no two may come closer
+// than kSeparationM. With exact following ORCA's own guarantee, 2 x
+// radius_m, must hold too, up to what a discrete step lets through.
 void ExpectSafeArrival(const std::string& name,
                        const std::vector<Drone>& drones, double arrive_by_s,
                        double duration_s) {
-  for (double lag_s : {0.0, 0.5}) {
-    SCOPED_TRACE(name + ", lag " + std::to_string(lag_s) + " s");
-    const SimResult r = Simulate(drones, duration_s, lag_s);
-    std::printf("[ %s, lag %.1f s ] %s\n", name.c_str(), lag_s,
+  for (const Follow& follow :
+       {Follow{}, Follow{.lag_s = 0.5}, Follow{.accel_mps2 = kAccelMps2}}) {
+    SCOPED_TRACE(name + ", " + Name(follow));
+    const SimResult r = Simulate(drones, duration_s, follow);
+    std::printf("[ %s, %s ] %s\n", name.c_str(), Name(follow).c_str(),
                 Report(r).c_str());
     EXPECT_GE(r.min_distance_m, kSeparationM) << Report(r);
-    if (lag_s == 0) {
+    if (follow.lag_s == 0 && follow.accel_mps2 == 0) {
       EXPECT_GE(r.min_distance_m, 2 * OrcaOptions{}.radius_m - 0.05);
     }
     for (std::size_t i = 0; i < drones.size(); ++i) {
@@ -202,10 +236,11 @@ TEST(OrcaTest, FourConvergeOnNeighbouringViewpointsFromBothSides) {
 TEST(OrcaTest, HoveringDroneYieldsToPassingPeer) {
   // A drone hovers at its viewpoint; a peer flies past 1 m to the side.
   std::vector<Drone> drones = {{{0, 0}, {0, 0}}, {{-30, 1}, {30, 1}, {5, 0}}};
-  for (double lag_s : {0.0, 0.5}) {
-    SCOPED_TRACE("lag " + std::to_string(lag_s));
-    const SimResult r = Simulate(drones, 40, lag_s);
-    std::printf("[ hover and pass, lag %.1f s ] %s\n", lag_s,
+  for (const Follow& follow :
+       {Follow{}, Follow{.lag_s = 0.5}, Follow{.accel_mps2 = kAccelMps2}}) {
+    SCOPED_TRACE(Name(follow));
+    const SimResult r = Simulate(drones, 40, follow);
+    std::printf("[ hover and pass, %s ] %s\n", Name(follow).c_str(),
                 Report(r).c_str());
     EXPECT_GE(r.min_distance_m, kSeparationM);
     // The hovering drone took its share: it left its viewpoint by more than
@@ -220,14 +255,22 @@ TEST(OrcaTest, HoveringDroneYieldsToPassingPeer) {
 TEST(OrcaTest, OverlappingDronesSeparateWithinATick) {
   // Already 2 m apart (closer than 2 x radius_m), both wanting to stay.
   std::vector<Drone> drones = {{{0, 0}, {0, 0}}, {{2, 0}, {2, 0}}};
-  const SimResult r = Simulate(drones, 0.05, 0);
+  const SimResult r = Simulate(drones, 0.05, Follow{});
   const double gap = (r.final[1].position_m - r.final[0].position_m).norm();
   std::printf("[ overlap ] gap after one tick %.3f m\n", gap);
-  // Each moves away at the maximum speed: 2 + 2 x 5 m/s x 0.05 s.
-  EXPECT_NEAR(gap, 2.5, 1e-9);
+  // Each moves away as fast as its reach from rest lets it: 2 + 2 x 0.05 s
+  // x the reach polygon's inner radius along x.
+  EXPECT_NEAR(gap, 2 + 2 * kTickS * kReachAlongSideMps, 1e-9);
   EXPECT_LT(r.final[0].position_m.x(), 0);
   EXPECT_GT(r.final[1].position_m.x(), 2);
-  const SimResult later = Simulate(drones, 2, 0);
+  // With every velocity within reach, at the maximum speed: 2 + 2 x 5 m/s x
+  // 0.05 s.
+  OrcaOptions unbounded;
+  unbounded.velocity_reach_mps = 100;
+  const SimResult fast = Simulate(drones, 0.05, Follow{}, unbounded);
+  EXPECT_NEAR((fast.final[1].position_m - fast.final[0].position_m).norm(), 2.5,
+              1e-9);
+  const SimResult later = Simulate(drones, 2, Follow{});
   EXPECT_GE((later.final[1].position_m - later.final[0].position_m).norm(),
             2 * OrcaOptions{}.radius_m - 1e-6);
 }
@@ -312,17 +355,50 @@ TEST(OrcaTest, CrowdedTakesLeastViolation) {
       {Peer(2, 0, kAltitudeM, 0, 0), Peer(-2, 0, kAltitudeM, 0, 0)}, options);
   EXPECT_LT(v.norm(), 1e-9);
   // Peers at 2 m (asks 15 m/s away) and 3 m (asks 5 m/s away): the least
-  // worst violation is full speed away from the nearer one.
-  const geo::Vec2 w = OrcaVelocity(
-      self, zero, zero,
-      {Peer(2, 0, kAltitudeM, 0, 0), Peer(-3, 0, kAltitudeM, 0, 0)}, options);
-  EXPECT_NEAR(w.x(), -options.max_speed_mps, 1e-9);
+  // worst violation is as fast away from the nearer one as the drone's
+  // reach from rest allows, and full speed when every velocity is in reach.
+  const std::vector<OrcaPeer> two_sides = {Peer(2, 0, kAltitudeM, 0, 0),
+                                           Peer(-3, 0, kAltitudeM, 0, 0)};
+  const geo::Vec2 w = OrcaVelocity(self, zero, zero, two_sides, options);
+  EXPECT_NEAR(w.x(), -kReachAlongSideMps, 1e-9);
   EXPECT_NEAR(w.y(), 0, 1e-9);
+  OrcaOptions unbounded = options;
+  unbounded.velocity_reach_mps = 100;
+  const geo::Vec2 w_fast = OrcaVelocity(self, zero, zero, two_sides, unbounded);
+  EXPECT_NEAR(w_fast.x(), -options.max_speed_mps, 1e-9);
+  EXPECT_NEAR(w_fast.y(), 0, 1e-9);
   // Same place, same velocity: still a finite velocity within the limit.
   const geo::Vec2 u =
       OrcaVelocity(self, zero, zero, {Peer(0, 0, kAltitudeM, 0, 0)}, options);
   EXPECT_TRUE(u.allFinite());
   EXPECT_LE(u.norm(), options.max_speed_mps);
+}
+
+TEST(OrcaTest, AVelocityAPeerConstrainsStaysWithinReachOfThePresentOne) {
+  OrcaOptions options;
+  const geo::Vec3 self(0, 0, kAltitudeM);
+  const geo::Vec2 velocity(5, 0);
+  // Head-on 8 m away, 0.5 m to the side, closing at 10 m/s.
+  const std::vector<OrcaPeer> peers = {Peer(8, 0.5, kAltitudeM, -5, 0)};
+  const geo::Vec2 v = OrcaVelocity(self, velocity, velocity, peers, options);
+  EXPECT_LE((v - velocity).norm(), options.velocity_reach_mps + 1e-9);
+  EXPECT_LT(v.y(), -0.1);  // away from the peer's side
+  // Without the bound ORCA asks for a change the airframe needs longer than
+  // a control period or two to make.
+  options.velocity_reach_mps = 100;
+  const geo::Vec2 wide = OrcaVelocity(self, velocity, velocity, peers, options);
+  EXPECT_GT((wide - velocity).norm(), OrcaOptions{}.velocity_reach_mps);
+  EXPECT_LT(wide.y(), -0.1);
+}
+
+TEST(OrcaTest, AVelocityNoPeerConstrainsIsThePreferredOneHoweverFar) {
+  const OrcaOptions options;
+  const geo::Vec3 self(0, 0, kAltitudeM);
+  // A peer in range, flying away: its half-plane admits the preferred
+  // velocity, 5 m/s from the present one.
+  const geo::Vec2 v = OrcaVelocity(self, geo::Vec2::Zero(), geo::Vec2(5, 0),
+                                   {Peer(10, 10, kAltitudeM, 0, 5)}, options);
+  EXPECT_EQ(v, geo::Vec2(5, 0));
 }
 
 TEST(OrcaTest, NoPeersReturnsPreferredCapped) {
@@ -356,7 +432,8 @@ TEST(OrcaTest, ValidateNamesFieldAndValue) {
       {"max_speed_mps", &OrcaOptions::max_speed_mps},
       {"vertical_clear_m", &OrcaOptions::vertical_clear_m},
       {"neighbour_range_m", &OrcaOptions::neighbour_range_m},
-      {"tick_s", &OrcaOptions::tick_s}};
+      {"tick_s", &OrcaOptions::tick_s},
+      {"velocity_reach_mps", &OrcaOptions::velocity_reach_mps}};
   const struct {
     double value;
     const char* text;
@@ -382,8 +459,8 @@ TEST(OrcaTest, Deterministic) {
   for (int i = 0; i < 4; ++i) {
     drones.push_back({{-9 + 10 * i, 40}, kViewpoints[3 - i]});
   }
-  const SimResult a = Simulate(drones, 30, 0.5);
-  const SimResult b = Simulate(drones, 30, 0.5);
+  const SimResult a = Simulate(drones, 30, Follow{.lag_s = 0.5});
+  const SimResult b = Simulate(drones, 30, Follow{.lag_s = 0.5});
   ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
   for (std::size_t i = 0; i < a.trajectory.size(); ++i) {
     ASSERT_EQ(a.trajectory[i], b.trajectory[i]) << "sample " << i;
