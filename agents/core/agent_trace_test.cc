@@ -404,33 +404,33 @@ std::vector<Mission> Missions() {
   const std::vector<uint64_t> hashes = {
       // AD, OB, SB, FP; each k = 1, 2, 3; each seed 1, 2.
       // AD
-      0xdf7dd706609bfdadULL,
-      0xd61e81e93030650bULL,
-      0xabb80f0adb58428cULL,
-      0x0e531e612896be6dULL,
-      0x8d72fe74848f4a89ULL,
-      0xd3fdfdf6e4ce58eaULL,
+      0x0939b4d9d0dd3dd5ULL,
+      0x668f6a4f3c925850ULL,
+      0x851aa97a3da724a7ULL,
+      0xd3f3d0c94ff8a320ULL,
+      0xc855ac0aafbd529eULL,
+      0x32d68af625d46e81ULL,
       // OB
-      0x1f831b9e09d9b0ccULL,
-      0x531946bad212fbaaULL,
-      0x47a6bff0a63525f8ULL,
-      0x64538c2a343718faULL,
-      0xebf60c3170d449b4ULL,
-      0x57055ab2cb267009ULL,
+      0x3f0f8c90adcd67caULL,
+      0x16d6c62d107a053fULL,
+      0x511b4cb9df08184eULL,
+      0xd6fba20e82cfc928ULL,
+      0xc9be31334b03d74aULL,
+      0x107f6e2730bf34d8ULL,
       // SB
-      0x2bcc3e620b7df6d4ULL,
-      0xd1024dec0ef13c8aULL,
-      0x0ef94d69ec66f026ULL,
-      0x0b175657c8dc3250ULL,
-      0x2c2db60e87e509c8ULL,
-      0x83b2184d951d8e95ULL,
+      0xc57fcb47436254f3ULL,
+      0x21f6a99d32a8a002ULL,
+      0xc1a207ca00620c25ULL,
+      0x2a859f7d17807b28ULL,
+      0x528aadc12b101f18ULL,
+      0x1e94df54ba4b95a8ULL,
       // FP
-      0x993ed3c0af61e19bULL,
-      0xbab150b5a645c66aULL,
-      0xa02694c76ea33d39ULL,
-      0x376023d567aa7f39ULL,
-      0x9eb3761743d4066bULL,
-      0x5a8a273afb8fd666ULL,
+      0xf6ef09a665540425ULL,
+      0x58da0df2ef4449abULL,
+      0x082b42794c47d89dULL,
+      0xd50615410da70704ULL,
+      0xab6928db8eebe49eULL,
+      0x351b5e0d48a6c16cULL,
   };
   size_t next = 0;
   for (Variant v : {Variant::kAD, Variant::kOB, Variant::kSB, Variant::kFP}) {
@@ -453,13 +453,13 @@ std::vector<Mission> Missions() {
        .seed = 3,
        .loss = 0.3,
        .latency_ticks = 3,
-       .expected = 0x2bc82f5b369a5429ULL});
+       .expected = 0x3a7c4965b4c6e6bfULL});
   add({.name = "OB_k2_loss",
        .variant = Variant::kOB,
        .seed = 4,
        .loss = 0.3,
        .latency_ticks = 3,
-       .expected = 0x268ee2dc27382942ULL});
+       .expected = 0x5b7df6d86675aeadULL});
   add({.name = "SB_k3_loss",
        .variant = Variant::kSB,
        .k = 3,
@@ -467,39 +467,39 @@ std::vector<Mission> Missions() {
        .seed = 5,
        .loss = 0.2,
        .latency_ticks = 2,
-       .expected = 0x8149e60b30a99092ULL});
+       .expected = 0x8f9f821218206e18ULL});
   add({.name = "AD_k2_member_fails",
        .seed = 3,
        .kill = 2,
        .kill_s = 150,
-       .expected = 0xd1299467b6074948ULL});
+       .expected = 0x06943d8d26043685ULL});
   add({.name = "FP_k2_leader_fails",
        .variant = Variant::kFP,
        .seed = 3,
        .kill = 1,
        .kill_s = 60,
-       .expected = 0xf8e399b11864980dULL});
+       .expected = 0xb28f877697d519f2ULL});
   add({.name = "AD_k2_explored_end",
        .seed = 5,
        .max_s = 3000,
        .end_explored = true,
-       .expected = 0xae239c105a8dce99ULL});
+       .expected = 0x6e369b97e0405d1eULL});
   add({.name = "OB_k2_wall_never_passes",
        .variant = Variant::kOB,
        .seed = 5,
        .fail_south_wall = true,
-       .expected = 0xe3c5a8d8778379e8ULL});
+       .expected = 0xc57e0716ddabe263ULL});
   add({.name = "AD_k3_crowded",
        .k = 3,
        .drones = 8,
        .seed = 6,
        .crowded = true,
-       .expected = 0x3779a2a13699379cULL});
+       .expected = 0x79aa37814ab95187ULL});
   add({.name = "SB_k2_crowded",
        .variant = Variant::kSB,
        .seed = 7,
        .crowded = true,
-       .expected = 0x8bb1a287993cca81ULL});
+       .expected = 0xb55eb02ffe3e4987ULL});
   return out;
 }
 

@@ -15,6 +15,10 @@ namespace {
 // Below this, two normals count as parallel and a length as zero.
 constexpr double kEpsilon = 1e-9;
 
+// The least horizontal distance kept from a neighbour within
+// vertical_clear_m, however high above or below it is, m.
+constexpr double kMinRadiusM = 0.25;
+
 // The velocities v with normal . v >= offset; |normal| = 1.
 struct HalfPlane {
   geo::Vec2 normal;
@@ -34,10 +38,11 @@ geo::Vec2 UnitOr(const geo::Vec2& v) {
 
 // The half of the avoidance this drone takes against one neighbour.
 // `relative_position_m` is the neighbour's position minus ours,
-// `relative_velocity_mps` our velocity minus the neighbour's.
+// `relative_velocity_mps` our velocity minus the neighbour's, `r` the
+// horizontal distance the two keep.
 //
 // The velocity obstacle VO(tau) is the cone from the origin tangent to the
-// disc of radius R = 2 x radius_m around the relative position, cut off by
+// disc of radius R = r around the relative position, cut off by
 // the disc of radius R / tau around relative_position / tau. `n` is the
 // outward normal of VO's boundary at the point nearest the relative
 // velocity and `s` how far the relative velocity lies inside VO (negative
@@ -46,11 +51,10 @@ geo::Vec2 UnitOr(const geo::Vec2& v) {
 // with tau = tick_s: leave the overlap within one control period.
 HalfPlane OrcaHalfPlane(const geo::Vec2& relative_position_m,
                         const geo::Vec2& relative_velocity_mps,
-                        const geo::Vec2& self_velocity_mps,
+                        const geo::Vec2& self_velocity_mps, double r,
                         const OrcaOptions& options) {
   const geo::Vec2& p = relative_position_m;
   const geo::Vec2& v = relative_velocity_mps;
-  const double r = 2 * options.radius_m;
   const double dist_sq = p.squaredNorm();
   geo::Vec2 n;
   double s;
@@ -283,10 +287,16 @@ geo::Vec2 OrcaVelocity(const geo::Vec3& self_m, const geo::Vec2& velocity_mps,
 
   std::vector<HalfPlane> orca;
   orca.reserve(neighbours.size());
+  const double apart = 2 * options.radius_m;
   for (const OrcaPeer* peer : neighbours) {
+    // The two spheres of radius_m keep apart: a peer higher or lower needs
+    // less room in the plane, sqrt(R^2 - dz^2) (a little at the least).
+    const double dz = std::abs(peer->position_m.z() - self_m.z());
+    const double r =
+        std::sqrt(std::max(apart * apart - dz * dz, kMinRadiusM * kMinRadiusM));
     orca.push_back(OrcaHalfPlane(peer->position_m.head<2>() - self_xy,
                                  velocity_mps - peer->velocity_mps.head<2>(),
-                                 velocity_mps, options));
+                                 velocity_mps, r, options));
   }
 
   const double max_speed = options.max_speed_mps;
@@ -317,7 +327,7 @@ geo::Vec2 OrcaVelocity(const geo::Vec3& self_m, const geo::Vec2& velocity_mps,
   }
   // The programs keep |result| <= max_speed up to rounding; make it exact.
   const double speed = result.norm();
-  if (speed > max_speed) result *= max_speed / speed;
+  if (speed > max_speed) result *= std::nextafter(max_speed / speed, 0.0);
   return result;
 }
 

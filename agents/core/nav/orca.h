@@ -4,8 +4,11 @@
 //
 // Each drone picks the velocity nearest its preferred one among those that,
 // for `time_horizon_s`, keep every neighbour farther than the sum of the two
-// radii, assuming each neighbour takes half the avoidance. Peers far enough
-// above or below (vertical gap at least `vertical_clear_m`) are left out.
+// radii, assuming each neighbour takes half the avoidance. The drones are
+// spheres: a neighbour higher or lower by dz is kept sqrt(R^2 - dz^2) away
+// in the plane (R the sum of the radii), so that the two keep R in space.
+// Peers far enough above or below (vertical gap at least
+// `vertical_clear_m`) are left out.
 // When the constraints admit no velocity (crowded), the velocity that
 // violates them least is taken (the paper's 3-D linear program fallback).
 //

@@ -299,7 +299,29 @@ TEST(OrcaTest, PeerFarAboveOrBelowIsIgnored) {
       self, velocity, velocity,
       {Peer(10, 0, kAltitudeM + options.vertical_clear_m - 0.5, -5, 0)},
       options);
-  EXPECT_GT((v - velocity).norm(), 1);
+  EXPECT_GT((v - velocity).norm(), 0.5);
+}
+
+TEST(OrcaTest, APeerAboveNeedsLessRoomTheHigherItIs) {
+  const OrcaOptions options;
+  const geo::Vec3 self(0, 0, kAltitudeM);
+  const geo::Vec2 zero = geo::Vec2::Zero();
+  // 0.9 m to the side and 3.4 m up: 3.52 m apart in space, no push.
+  EXPECT_EQ(OrcaVelocity(self, zero, zero,
+                         {Peer(0.9, 0, kAltitudeM + 3.4, 0, 0)}, options),
+            zero);
+  // The same 1 m up: the discs overlap, and the two part.
+  EXPECT_LT(OrcaVelocity(self, zero, zero, {Peer(0.9, 0, kAltitudeM + 1, 0, 0)},
+                         options)
+                .x(),
+            -0.5);
+  // A teammate hovering 4 m north at the same height, and a drone passing
+  // 0.9 m south and 3.45 m above: nothing pushes this drone north.
+  const geo::Vec2 v = OrcaVelocity(
+      self, zero, zero,
+      {Peer(0, 4, kAltitudeM, 0, 0), Peer(0, -0.9, kAltitudeM + 3.45, 0, 2.4)},
+      options);
+  EXPECT_LE(v.y(), 0.1);
 }
 
 TEST(OrcaTest, PeerBeyondNeighbourRangeIsIgnored) {
