@@ -43,6 +43,7 @@ TickOutput Agent::Step(const TickInput& in) {
   for (const Envelope& e : in.inbox) {
     if (e.from != config_.id) HandleEnvelope(e);
   }
+  ctx_.NoteFailures();
   member_.MaybeBid();
   member_.RunTimers();
   auctioneer_.RunLedgers();
@@ -76,7 +77,8 @@ RoleMachine::Activity Agent::CurrentActivity() const {
           .in_team = member_.in_team(),
           .team_confirmed = member_.confirmed(),
           .bidding = member_.bidding(),
-          .auctioning = auctioneer_.auctioning()};
+          .auctioning = auctioneer_.auctioning(),
+          .fp_leader = FpLeader(config_, ctx_.failed) == config_.id};
 }
 
 // ---------------------------------------------------------------------------
@@ -203,8 +205,9 @@ void Agent::Behave() {
     ctx_.out->setpoint = motion_.HoverAtCruise();
     return;
   }
-  if (config_.variant == Variant::kFP && !FpTeam(config_).empty() &&
-      FpLeader(config_) != config_.id) {
+  if (config_.variant == Variant::kFP &&
+      !FpTeam(config_, ctx_.failed).empty() &&
+      FpLeader(config_, ctx_.failed) != config_.id) {
     ctx_.out->setpoint = motion_.FollowLeader();
     return;
   }

@@ -22,6 +22,13 @@ void AgentContext::Broadcast(Payload payload, bool loopback) {
   out->outbox.push_back(std::move(e));
 }
 
+void AgentContext::NoteFailures() {
+  const int64_t silent = config.Ticks(config.member_timeout_s);
+  for (const auto& [id, peer] : peers) {
+    if (tick - peer.heard_tick > silent) failed.insert(id);
+  }
+}
+
 std::optional<ObjectId> AgentContext::Associate(const geo::Vec2& p) const {
   for (const auto& [id, k] : known) {
     if ((p - k.center_m).norm() <= k.radius_m + config.association_margin_m) {
@@ -37,18 +44,46 @@ double Clamp(double v, double lo, double hi) {
   return std::max(lo, std::min(hi, v));
 }
 
-std::vector<DroneId> FpTeam(const Config& config) {
-  const int team = (config.id - 1) / config.k;
-  if ((team + 1) * config.k > config.num_drones) return {};
-  std::vector<DroneId> members;
-  for (int i = 0; i < config.k; ++i) {
-    members.push_back(team * config.k + 1 + i);
+std::vector<std::vector<DroneId>> FpTeams(const Config& config,
+                                          const std::set<DroneId>& failed) {
+  const int k = config.k;
+  const int fixed = config.num_drones / k;
+  std::vector<std::vector<DroneId>> teams;
+  std::vector<DroneId> pool;
+  for (int t = 0; t < fixed; ++t) {
+    std::vector<DroneId> team;
+    for (int i = 1; i <= k; ++i) {
+      if (!failed.contains(t * k + i)) team.push_back(t * k + i);
+    }
+    if (static_cast<int>(team.size()) == k) {
+      teams.push_back(std::move(team));
+    } else {
+      pool.insert(pool.end(), team.begin(), team.end());
+    }
   }
-  return members;
+  for (DroneId d = fixed * k + 1; d <= config.num_drones; ++d) {
+    if (!failed.contains(d)) pool.push_back(d);
+  }
+  std::sort(pool.begin(), pool.end());
+  for (size_t i = 0; i + k <= pool.size(); i += k) {
+    teams.emplace_back(pool.begin() + i, pool.begin() + i + k);
+  }
+  std::sort(teams.begin(), teams.end());
+  return teams;
 }
 
-DroneId FpLeader(const Config& config) {
-  const std::vector<DroneId> team = FpTeam(config);
+std::vector<DroneId> FpTeam(const Config& config,
+                            const std::set<DroneId>& failed) {
+  for (std::vector<DroneId>& team : FpTeams(config, failed)) {
+    if (std::find(team.begin(), team.end(), config.id) != team.end()) {
+      return std::move(team);
+    }
+  }
+  return {};
+}
+
+DroneId FpLeader(const Config& config, const std::set<DroneId>& failed) {
+  const std::vector<DroneId> team = FpTeam(config, failed);
   return team.empty() ? 0 : team.front();
 }
 

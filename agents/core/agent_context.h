@@ -32,6 +32,8 @@ struct KnownObject {
   bool has_model = false;
   std::optional<geo::ObjectModel> model;  // from the announcement
   int64_t announced_tick = -1;            // last announcement heard
+  DroneId announced_by = 0;  // its sender, the drone whose book holds it
+  bool released = false;     // that announcement gave the object up (FP)
 };
 
 // A peer as this drone last heard of it.
@@ -61,8 +63,13 @@ struct AgentContext {
   std::set<ObjectId> covered;
   std::optional<PerceptionResult> last_perception;
   RequestId next_request = 1;  // service-call ids, unique per agent
+  // Peers silent for member_timeout_s, taken as failed for good (FP's
+  // teams re-form round them: FpTeams).
+  std::set<DroneId> failed;
 
   RequestId NewRequestId() { return next_request++; }
+  // Adds to `failed` the peers not heard for member_timeout_s.
+  void NoteFailures();
   // To one drone; to itself through self_queue. REQUIRES: out.
   void Send(DroneId to, Payload payload);
   // To every other drone, and to itself too with `loopback`.
@@ -85,11 +92,19 @@ inline DroneId AuctioneerOf(AuctionId id) {
   return static_cast<DroneId>(id / kAuctionIdStride);
 }
 
-// FP: the fixed team of drone `config.id` (drones t·k+1 … t·k+k), empty
-// for the drones left over when k does not divide m.
-std::vector<DroneId> FpTeam(const Config& config);
-// Its first drone, the leader; 0 when the drone is in no fixed team.
-DroneId FpLeader(const Config& config);
+// FP's teams of k among drones 1 … m, given the drones known to have
+// failed. Fixed team t (drones t·k+1 … t·k+k) stands while none of its
+// members failed; the living members of the broken ones and the drones
+// left over when k does not divide m, in id order, form further teams of k
+// (the drones left after that explore alone). Each team in id order, its
+// first drone the leader; teams in the order of their leaders.
+std::vector<std::vector<DroneId>> FpTeams(const Config& config,
+                                          const std::set<DroneId>& failed);
+// The team of drone `config.id` among FpTeams; empty when it is in none.
+std::vector<DroneId> FpTeam(const Config& config,
+                            const std::set<DroneId>& failed = {});
+// Its first drone, the leader; 0 when the drone is in no team.
+DroneId FpLeader(const Config& config, const std::set<DroneId>& failed = {});
 
 // Straight-line time from `from` to the nearest offered viewpoint at the
 // cruise speed, s (a bid's eta_s).

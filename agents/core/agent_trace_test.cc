@@ -478,7 +478,7 @@ std::vector<Mission> Missions() {
        .seed = 3,
        .kill = 1,
        .kill_s = 60,
-       .expected = 0xb28f877697d519f2ULL});
+       .expected = 0x6f1831a19edf0aafULL});
   add({.name = "AD_k2_explored_end",
        .seed = 5,
        .max_s = 3000,

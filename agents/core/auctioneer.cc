@@ -124,6 +124,22 @@ void Auctioneer::OnCancel(DroneId from, const Cancel& m) {
 
 void Auctioneer::Run() {
   if (config_.variant == Variant::kFP) {
+    const std::vector<DroneId> team = FpTeam(config_, ctx_.failed);
+    const bool leads = !team.empty() && team.front() == config_.id;
+    if (auction_) {
+      std::vector<DroneId> members = auction_->teams.front().assignment.members;
+      std::sort(members.begin(), members.end());
+      if (!leads || members != team) {
+        // A member failed before the team confirmed, or this drone leads
+        // no team any more: withdraw; the constellations are offered to
+        // the team as it is now (or handed over).
+        CloseAuction(false);
+      }
+    }
+    if (!leads) {
+      HandOver();
+      return;
+    }
     if (auction_) {
       if (ctx_.tick - auction_->last_decision_tick >=
           config_.Ticks(config_.message_period_s)) {
@@ -466,7 +482,9 @@ void Auctioneer::AddObservedObject(ObjectId id, const geo::ObjectModel& model,
 }
 
 void Auctioneer::StartFixedTeam(ObjectId id) {
-  // FP: the fixed team covers what its leader found; no bidding.
+  // FP: the team covers what its leader found or took over; no bidding.
+  // A drone that leads no team hands its objects over instead (Run).
+  if (FpLeader(config_, ctx_.failed) != config_.id) return;
   ObjectBook& book = book_[id];
   CurrentAuction a;
   a.id = static_cast<AuctionId>(config_.id) * kAuctionIdStride +
@@ -481,7 +499,7 @@ void Auctioneer::StartFixedTeam(ObjectId id) {
   }
   if (a.items.empty()) return;
   std::vector<BidInfo> bids;
-  for (DroneId d : FpTeam(config_)) {
+  for (DroneId d : FpTeam(config_, ctx_.failed)) {
     const geo::Vec3 p = d == config_.id          ? ctx_.self.position_m
                         : ctx_.peers.contains(d) ? ctx_.peers.at(d).position_m
                                                  : ctx_.self.position_m;

@@ -178,7 +178,10 @@ class Auctioneer {
   int ShareableItems(const TeamLedger& ledger, int free_teams) const;
   // Members gave the asked-for tail back: it is free for auctions again.
   void ReleaseSharedTail(TeamLedger& ledger);
-  void AnnounceOwn(ObjectId id, bool covered = false);
+  void AnnounceOwn(ObjectId id, bool covered = false, bool released = false);
+  // FP, a drone that leads no team: gives its objects up (announced
+  // released) once no auction or team of its own works on them.
+  void HandOver();
   // Every constellation of own object `id` was captured.
   void MarkCovered(ObjectId id);
   void SetRole(Role role);
@@ -201,6 +204,9 @@ class Auctioneer {
   std::map<RequestId, ObjectId> adopt_requests_;  // Compute for orphans
   std::set<ObjectId> adopted_;      // orphans taken over (or being planned)
   std::set<ObjectId> covered_own_;  // re-announced as covered
+  // Objects given up (HandOver), with how many more times to announce
+  // them released (in case one announcement is lost).
+  std::map<ObjectId, int> released_;
 };
 
 }  // namespace simcov::agent

@@ -33,6 +33,10 @@ constexpr int kMaxReplans = 2;
 constexpr double kSeenAroundM = 60;
 constexpr size_t kMaxSeenAround = 96;
 
+// An object given up is announced released this many times, once each
+// message period, unless another drone announces it as its own first.
+constexpr int kReleaseRepeats = 6;
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -164,10 +168,11 @@ ComputeRequest Auctioneer::MakeComputeRequest(RequestId request, ObjectId id,
   return r;
 }
 
-void Auctioneer::AnnounceOwn(ObjectId id, bool covered) {
+void Auctioneer::AnnounceOwn(ObjectId id, bool covered, bool released) {
   ObjectAnnouncement a;
   a.object_id = id;
   a.covered = covered;
+  a.released = released;
   if (auto it = ctx_.known.find(id); it != ctx_.known.end()) {
     a.detected_tick = it->second.detected_tick;
     a.center_m = it->second.center_m;
@@ -175,6 +180,8 @@ void Auctioneer::AnnounceOwn(ObjectId id, bool covered) {
   }
   if (auto it = book_.find(id); it != book_.end()) {
     a.model = it->second.model;
+  } else if (auto k = ctx_.known.find(id); released && k != ctx_.known.end()) {
+    a.model = k->second.model;  // given up: the model, for the next owner
   }
   ctx_.Broadcast(a, /*loopback=*/false);
 }
@@ -182,6 +189,41 @@ void Auctioneer::AnnounceOwn(ObjectId id, bool covered) {
 void Auctioneer::Announce() {
   for (const auto& [id, book] : book_) AnnounceOwn(id);
   for (const ObjectId id : covered_own_) AnnounceOwn(id, /*covered=*/true);
+  for (auto it = released_.begin(); it != released_.end();) {
+    const auto k = ctx_.known.find(it->first);
+    const bool taken = k == ctx_.known.end() ||
+                       (k->second.announced_by != 0 && !k->second.released);
+    if (taken || ctx_.covered.contains(it->first)) {
+      it = released_.erase(it);
+      continue;
+    }
+    AnnounceOwn(it->first, /*covered=*/false, /*released=*/true);
+    it = --it->second > 0 ? std::next(it) : released_.erase(it);
+  }
+}
+
+void Auctioneer::HandOver() {
+  for (auto it = book_.begin(); it != book_.end();) {
+    const ObjectId id = it->first;
+    bool busy = auction_ && auction_->object_id == id;
+    for (const auto& [team, ledger] : ledgers_) {
+      busy = busy || ledger.object_id == id;
+    }
+    if (busy) {
+      ++it;
+      continue;
+    }
+    // The model goes with the announcement: keep it among the known.
+    KnownObject& k = ctx_.known[id];
+    k.id = id;
+    k.model = it->second.model;
+    k.has_model = true;
+    k.announced_by = config_.id;
+    k.released = true;
+    it = book_.erase(it);
+    AnnounceOwn(id, /*covered=*/false, /*released=*/true);
+    released_[id] = kReleaseRepeats;
+  }
 }
 
 void Auctioneer::MarkCovered(ObjectId id) {
@@ -256,24 +298,34 @@ void Auctioneer::ReplanSkipped() {
 }
 
 void Auctioneer::AdoptOrphans() {
-  if (config_.variant == Variant::kFP) return;  // fixed teams keep their own
   if (ctx_.tick % config_.Ticks(config_.message_period_s) != 0) return;
   const int64_t silent = config_.Ticks(config_.member_timeout_s);
   // The lowest-id drone still heard takes an orphan over, so that one
-  // drone (with a consistent view, exactly one) plans it again.
+  // drone (with a consistent view, exactly one) plans it again; in FP the
+  // lowest-id team leader (only a leader's team can cover it).
   DroneId lowest = config_.id;
-  for (const auto& [id, p] : ctx_.peers) {
-    if (ctx_.tick - p.heard_tick <= silent) lowest = std::min(lowest, id);
+  if (config_.variant == Variant::kFP) {
+    const std::vector<std::vector<DroneId>> teams =
+        FpTeams(config_, ctx_.failed);
+    lowest = teams.empty() ? 0 : teams.front().front();
+  } else {
+    for (const auto& [id, p] : ctx_.peers) {
+      if (ctx_.tick - p.heard_tick <= silent) lowest = std::min(lowest, id);
+    }
   }
   for (auto it = ctx_.known.begin(); it != ctx_.known.end();) {
     const ObjectId id = it->first;
     KnownObject& k = it->second;
-    const DroneId owner = AnnouncerOf(id);
+    // The drone whose book holds it: the last to announce it, else the
+    // one that found it.
+    const DroneId owner =
+        k.announced_by != 0 ? k.announced_by : AnnouncerOf(id);
     const auto peer = ctx_.peers.find(owner);
     const bool failed = owner != config_.id && peer != ctx_.peers.end() &&
                         ctx_.tick - peer->second.heard_tick > silent;
-    if (!failed || book_.contains(id) || adopted_.contains(id) ||
-        ctx_.covered.contains(id) || host_.observed_object() == id) {
+    if (!(failed || k.released) || book_.contains(id) ||
+        adopted_.contains(id) || ctx_.covered.contains(id) ||
+        host_.observed_object() == id) {
       ++it;
       continue;
     }
@@ -287,8 +339,9 @@ void Auctioneer::AdoptOrphans() {
     // Still in the owner's book when it fell silent (owners announce their
     // book every few seconds; a covered object is announced no more).
     const bool pending =
+        !failed ||
         k.announced_tick + config_.Ticks(6 * config_.message_period_s) >=
-        peer->second.heard_tick;
+            peer->second.heard_tick;
     if (pending && lowest == config_.id) {
       adopted_.insert(id);
       const RequestId request = ctx_.NewRequestId();

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <optional>
 #include <set>
 #include <vector>
@@ -26,25 +27,26 @@ constexpr ObjectId kObject = kSelf * kObjectIdStride + 1;
 constexpr AuctionId kFirstAuction = kSelf * kAuctionIdStride + 1;
 
 struct Harness {
-  explicit Harness(Variant variant = Variant::kOB)
-      : ctx(MakeConfig(variant)),
+  explicit Harness(Variant variant = Variant::kOB, int num_drones = 4)
+      : ctx(MakeConfig(variant, num_drones)),
         roles(ctx.config,
               [this] {
                 return RoleMachine::Activity{
                     .in_team = host.status.member,
                     .team_confirmed = host.status.confirmed,
-                    .auctioning = auctioneer.auctioning()};
+                    .auctioning = auctioneer.auctioning(),
+                    .fp_leader = FpLeader(ctx.config, ctx.failed) == kSelf};
               }),
         nav(ctx),
         auctioneer(ctx, roles, nav, host) {
     ctx.tick = 0;
     ctx.self.position_m = geo::Vec3(0, 0, 6);
   }
-  static Config MakeConfig(Variant variant) {
+  static Config MakeConfig(Variant variant, int num_drones) {
     Config c;
     c.id = kSelf;
     c.k = 2;
-    c.num_drones = 4;
+    c.num_drones = num_drones;
     c.variant = variant;
     c.area_min_m = geo::Vec2(-100, -100);
     c.area_max_m = geo::Vec2(100, 100);
@@ -355,6 +357,90 @@ TEST(AuctioneerTest, TheYoungerOfTwoAuctionsShortOfBidsYields) {
   younger.start_tick = g.ctx.tick + 5;
   EXPECT_TRUE(g.Do([&] { g.auctioneer.OnOffer(2, younger); }).outbox.empty());
   EXPECT_TRUE(g.auctioneer.auctioning());
+}
+
+// FP, k = 2, five drones: teams {1, 2} and {3, 4}, drone 5 left over.
+// Drone 2 fails before it acknowledged: the leader withdraws the decision
+// and offers the object to its new team, {1, 5}.
+TEST(AuctioneerTest, AnFpLeaderWhoseMemberFailsOffersTheObjectToItsNewTeam) {
+  Harness h(Variant::kFP, 5);
+  h.AddObject();
+  const auto first = h.TickUntil(Harness::Has<Decision>);
+  ASSERT_TRUE(first);
+  const Decision d = Harness::Sent<Decision>(*first).front().second;
+  ASSERT_EQ(d.teams.size(), 1u);
+  std::vector<DroneId> members = d.teams[0].members;
+  std::sort(members.begin(), members.end());
+  EXPECT_EQ(members, (std::vector<DroneId>{1, 2}));
+  h.ctx.failed.insert(2);
+  bool cancelled = false;
+  const auto next = h.TickUntil([&](const TickOutput& out) {
+    cancelled = cancelled || Harness::Has<Cancel>(out);
+    return Harness::Has<Decision>(out);
+  });
+  ASSERT_TRUE(next);
+  EXPECT_TRUE(cancelled);
+  members = Harness::Sent<Decision>(*next).front().second.teams[0].members;
+  std::sort(members.begin(), members.end());
+  EXPECT_EQ(members, (std::vector<DroneId>{1, 5}));
+  EXPECT_EQ(h.auctioneer.own_objects(), 1);
+}
+
+// FP, four drones: drone 2 fails and its leader, alone now, leads no team.
+// It gives the object up, announcing it released with its model.
+TEST(AuctioneerTest, AnFpDroneThatLeadsNoTeamGivesItsObjectsUp) {
+  Harness h(Variant::kFP, 4);
+  h.AddObject();
+  ASSERT_TRUE(h.TickUntil(Harness::Has<Decision>));
+  h.ctx.failed.insert(2);
+  const auto out = h.TickUntil([](const TickOutput& out) {
+    for (const auto& [to, a] : Harness::Sent<ObjectAnnouncement>(out)) {
+      if (a.released) return true;
+    }
+    return false;
+  });
+  ASSERT_TRUE(out);
+  const auto announced = Harness::Sent<ObjectAnnouncement>(*out);
+  EXPECT_EQ(announced.front().second.object_id, kObject);
+  EXPECT_TRUE(announced.front().second.model.has_value());
+  EXPECT_EQ(h.auctioneer.own_objects(), 0);
+  EXPECT_FALSE(h.auctioneer.auctioning());
+}
+
+// FP: an object given up by drone 3 is taken over by the lowest-id leader
+// (drone 1 here), which asks Compute for it; a drone that leads no team
+// does not.
+TEST(AuctioneerTest, TheLowestFpLeaderTakesOverAnObjectGivenUp) {
+  static constexpr ObjectId kTheirs = 3 * kObjectIdStride + 1;
+  auto give_up = [](Harness& h) {
+    KnownObject& k = h.ctx.known[kTheirs];
+    k.id = kTheirs;
+    geo::ObjectModel model;
+    model.footprint = {{20, -5}, {30, -5}, {30, 5}, {20, 5}};
+    model.height_m = 10;
+    k.model = model;
+    k.has_model = true;
+    k.announced_by = 3;
+    k.released = true;
+    for (DroneId d : {2, 3, 4}) h.ctx.peers[d].heard_tick = h.ctx.tick;
+  };
+  auto asks = [](Harness& h) {
+    for (int i = 0; i < h.Ticks(2 * h.ctx.config.message_period_s); ++i) {
+      for (DroneId d : {2, 3, 4}) h.ctx.peers[d].heard_tick = h.ctx.tick;
+      const TickOutput out = h.Tick();
+      for (const ComputeRequest& r : out.compute_requests) {
+        if (r.object_id == kTheirs) return true;
+      }
+    }
+    return false;
+  };
+  Harness leader(Variant::kFP, 4);
+  give_up(leader);
+  EXPECT_TRUE(asks(leader));
+  Harness alone(Variant::kFP, 4);
+  alone.ctx.failed.insert(2);  // drone 1 leads no team
+  give_up(alone);
+  EXPECT_FALSE(asks(alone));
 }
 
 }  // namespace

@@ -116,6 +116,9 @@ struct ObjectAnnouncement {
   // Every constellation of the object was captured, as the announcer's
   // book shows (its teams' own checks of their captures).
   bool covered = false;
+  // FP: the announcer leads no team any more and gives the object up (its
+  // book no longer holds it); the leaders' lowest-id one takes it over.
+  bool released = false;
 };
 
 // Lease renewal carried in an auctioneer's heartbeat. AD: `keep_items` > 0

@@ -4,8 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <ostream>
 #include <set>
+#include <string>
 #include <tuple>
+#include <vector>
 
 #include "agents/core/fake_world_test_util.h"
 
@@ -183,6 +187,98 @@ TEST(MissionFailureTest, DroneFailingMidTeamIsReplaced) {
     EXPECT_EQ(world.collisions(), 0);
   }
 }
+
+// Which drone a failure takes.
+enum class Victim {
+  kAuctioneer,  // owns an object whose capture has begun
+  kMember,      // in a team, mid-capture, owning nothing
+  kExplorer,    // exploring, in no team, owning nothing
+};
+
+std::string VictimName(Victim v) {
+  switch (v) {
+    case Victim::kAuctioneer:
+      return "auctioneer";
+    case Victim::kMember:
+      return "member";
+    case Victim::kExplorer:
+      return "explorer";
+  }
+  return "?";
+}
+
+struct FailureCase {
+  Variant variant;
+  Victim victim;
+};
+
+void PrintTo(const FailureCase& c, std::ostream* os) {
+  *os << VariantName(c.variant) << " " << VictimName(c.victim);
+}
+
+bool IsVictim(FakeWorld& world, DroneId id, Victim kind) {
+  Agent& a = world.agent(id);
+  const auto h = a.holding();
+  switch (kind) {
+    case Victim::kAuctioneer:
+      return a.own_objects() > 0 && world.successful_captures() >= 1;
+    case Victim::kMember:
+      return h && h->partition_ids.size() >= 2 && a.captures() >= 1 &&
+             a.own_objects() == 0;
+    case Victim::kExplorer:
+      return world.time_s() > 60 && a.role() == Role::kExplore && !h &&
+             a.own_objects() == 0;
+  }
+  return false;
+}
+
+class EveryVariantSurvivesAFailureTest
+    : public ::testing::TestWithParam<FailureCase> {};
+
+// k = 2 and six drones (FP: three fixed teams). The first drone that is
+// what the case names fails; every object is covered all the same, never
+// by two teams at once.
+TEST_P(EveryVariantSurvivesAFailureTest, EveryObjectIsCovered) {
+  const FailureCase c = GetParam();
+  const std::string name =
+      std::string(VariantName(c.variant)) + " " + VictimName(c.victim);
+  FakeWorld world(WorldOptions{}, TwoBuildings(), SmallArea(c.variant, 2, 3), 6,
+                  6);
+  DroneId victim = 0;
+  while (world.time_s() < 900 && victim == 0 && !world.AllCovered()) {
+    world.Step();
+    for (DroneId id = 1; id <= 6 && victim == 0; ++id) {
+      if (IsVictim(world, id, c.victim)) victim = id;
+    }
+  }
+  ASSERT_NE(victim, 0) << name;
+  const double killed_s = world.time_s();
+  world.Kill(victim);
+  const double end_s = RunMission(world, killed_s + 3000);
+  std::printf("[ %s ] drone %d failed at %.1f s; covered %d of 2 by %.1f s\n",
+              name.c_str(), victim, killed_s, world.covered_boxes(), end_s);
+  EXPECT_TRUE(world.AllCovered())
+      << name << ": drone " << victim << " failed at " << killed_s << " s";
+  EXPECT_EQ(world.double_holdings(), 0) << name;
+  EXPECT_EQ(world.collisions(), 0) << name;
+}
+
+std::vector<FailureCase> EveryVariantAndVictim() {
+  std::vector<FailureCase> cases;
+  for (Variant v : {Variant::kAD, Variant::kOB, Variant::kSB, Variant::kFP}) {
+    for (Victim w : {Victim::kAuctioneer, Victim::kMember, Victim::kExplorer}) {
+      cases.push_back({v, w});
+    }
+  }
+  return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(Failures, EveryVariantSurvivesAFailureTest,
+                         ::testing::ValuesIn(EveryVariantAndVictim()),
+                         [](const ::testing::TestParamInfo<FailureCase>& info) {
+                           return std::string(VariantName(info.param.variant)) +
+                                  "_" + VictimName(info.param.victim);
+                         });
 
 // FP: the leader fails. Its follower stops flying in formation and, once
 // the leader has been silent for member_timeout_s, explores on alone (the

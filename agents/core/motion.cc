@@ -205,7 +205,7 @@ MotionSetpoint Motion::Explore() {
 
 MotionSetpoint Motion::FollowLeader() {
   // FP: followers fly in formation beside their leader.
-  const DroneId leader = FpLeader(config_);
+  const DroneId leader = FpLeader(config_, ctx_.failed);
   const auto it = ctx_.peers.find(leader);
   // A leader silent for member_timeout_s has failed: its team cannot
   // cover any more (fixed teams have no spare), so the follower explores on
@@ -231,7 +231,7 @@ MotionSetpoint Motion::FollowLeader() {
   geo::Vec2 fwd = Xy(p.velocity_mps);
   fwd = fwd.norm() > 0.5 ? geo::Vec2(fwd.normalized()) : geo::Vec2(1, 0);
   const geo::Vec2 left(-fwd.y(), fwd.x());
-  const std::vector<DroneId> team = FpTeam(config_);
+  const std::vector<DroneId> team = FpTeam(config_, ctx_.failed);
   const int slot = static_cast<int>(
       std::find(team.begin(), team.end(), config_.id) - team.begin());
   // Odd slots on the leader's left, even ones on its right; a follower

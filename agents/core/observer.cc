@@ -215,6 +215,8 @@ void Observer::OnAnnouncement(DroneId from, const ObjectAnnouncement& m) {
   k.center_m = m.center_m;
   k.radius_m = m.radius_m;
   k.announced_tick = ctx_.tick;
+  k.announced_by = from;
+  k.released = m.released;
   if (m.model) {
     k.has_model = true;
     k.model = m.model;

@@ -11,9 +11,7 @@ namespace simcov::agent {
 
 RoleMachine::RoleMachine(const Config& config,
                          std::function<Activity()> activity)
-    : variant_(config.variant),
-      fp_leader_(!FpTeam(config).empty() && FpLeader(config) == config.id),
-      activity_(std::move(activity)) {}
+    : variant_(config.variant), activity_(std::move(activity)) {}
 
 void RoleMachine::Advance(double seconds) {
   seconds_[static_cast<int>(role_)] += seconds;
@@ -59,7 +57,7 @@ bool RoleMachine::CanStartObserving() const {
       a.auctioning) {
     return false;
   }
-  if (variant_ == Variant::kFP) return fp_leader_;
+  if (variant_ == Variant::kFP) return a.fp_leader;
   return true;
 }
 

@@ -28,6 +28,7 @@ class RoleMachine {
     bool team_confirmed = false;
     bool bidding = false;     // a bid is out
     bool auctioning = false;  // an auction of its own is under way
+    bool fp_leader = false;   // FP: leads a team (FpTeams)
   };
 
   // `activity` is asked by the guards; REQUIRES: it is callable.
@@ -66,7 +67,6 @@ class RoleMachine {
 
  private:
   const Variant variant_;
-  const bool fp_leader_;  // FP: the leader of a fixed team
   std::function<Activity()> activity_;
   Role role_ = Role::kExplore;
   std::array<double, kRoleCount> seconds_{};

@@ -4,6 +4,8 @@
 
 #include <vector>
 
+#include "agents/core/agent_context.h"
+
 namespace simcov::agent {
 namespace {
 
@@ -109,13 +111,58 @@ TEST(RoleMachineTest, OnlyAFreeExplorerBids) {
   EXPECT_FALSE(fp.roles.CanBid());
 }
 
-TEST(RoleMachineTest, InFpOnlyAFixedTeamsLeaderObserves) {
-  // k = 2, m = 5: teams {1, 2} and {3, 4}; drone 5 is left over.
-  EXPECT_TRUE(Fixture(WithVariant(Variant::kFP, 1)).roles.CanStartObserving());
-  EXPECT_FALSE(Fixture(WithVariant(Variant::kFP, 2)).roles.CanStartObserving());
-  EXPECT_TRUE(Fixture(WithVariant(Variant::kFP, 3)).roles.CanStartObserving());
-  EXPECT_FALSE(Fixture(WithVariant(Variant::kFP, 5)).roles.CanStartObserving());
+TEST(RoleMachineTest, InFpOnlyATeamsLeaderObserves) {
+  Fixture fp(WithVariant(Variant::kFP, 2));
+  EXPECT_FALSE(fp.roles.CanStartObserving());
+  fp.activity.fp_leader = true;
+  EXPECT_TRUE(fp.roles.CanStartObserving());
   EXPECT_TRUE(Fixture(WithVariant(Variant::kSB, 5)).roles.CanStartObserving());
+}
+
+using Teams = std::vector<std::vector<DroneId>>;
+
+TEST(FpTeamsTest, FixedTeamsWhileNobodyFailed) {
+  // k = 2, m = 5: teams {1, 2} and {3, 4}; drone 5 is left over.
+  const Config c = WithVariant(Variant::kFP);
+  EXPECT_EQ(FpTeams(c, {}), (Teams{{1, 2}, {3, 4}}));
+  for (DroneId id : {1, 2}) {
+    Config d = c;
+    d.id = id;
+    EXPECT_EQ(FpTeam(d), (std::vector<DroneId>{1, 2})) << id;
+    EXPECT_EQ(FpLeader(d), 1) << id;
+  }
+  Config left = c;
+  left.id = 5;
+  EXPECT_TRUE(FpTeam(left).empty());
+  EXPECT_EQ(FpLeader(left), 0);
+}
+
+TEST(FpTeamsTest, TheSurvivorsOfBrokenTeamsFormNewOnes) {
+  const Config c = WithVariant(Variant::kFP);
+  // A follower fails: its leader and the drone left over.
+  EXPECT_EQ(FpTeams(c, {2}), (Teams{{1, 5}, {3, 4}}));
+  // A leader fails: its follower leads the new team.
+  EXPECT_EQ(FpTeams(c, {1}), (Teams{{2, 5}, {3, 4}}));
+  // One of each team: the two survivors; drone 5 explores alone.
+  EXPECT_EQ(FpTeams(c, {1, 4}), (Teams{{2, 3}}));
+  Config five = c;
+  five.id = 5;
+  EXPECT_TRUE(FpTeam(five, {1, 4}).empty());
+  // The drone left over fails: nothing changes.
+  EXPECT_EQ(FpTeams(c, {5}), (Teams{{1, 2}, {3, 4}}));
+  // Fewer than k alive outside the standing teams.
+  EXPECT_EQ(FpTeams(c, {1, 5}), (Teams{{3, 4}}));
+  EXPECT_TRUE(FpTeams(c, {1, 2, 3, 4}).empty());
+  // Both teams broken: their survivors.
+  EXPECT_EQ(FpTeams(c, {1, 3, 5}), (Teams{{2, 4}}));
+  // k = 3, m = 7: {1, 2, 3} and {4, 5, 6}, drone 7 left over.
+  Config k3 = c;
+  k3.k = 3;
+  k3.num_drones = 7;
+  EXPECT_EQ(FpTeams(k3, {5}), (Teams{{1, 2, 3}, {4, 6, 7}}));
+  k3.id = 6;
+  EXPECT_EQ(FpLeader(k3, {5}), 4);
+  EXPECT_EQ(FpLeader(k3, {4}), 5);
 }
 
 TEST(RoleMachineTest, AnExplorerWithNothingUnderWayStartsObserving) {

@@ -142,7 +142,8 @@ void TeamMember::OnDecision(DroneId from, const Decision& m) {
   const bool my_auction = bid_ && bid_->auction_id == m.auction_id;
   const bool own = from == config_.id;  // self-bid of the auctioneer
   const bool fixed = config_.variant == Variant::kFP &&
-                     from == FpLeader(config_) && !team_ && !host_.observing();
+                     from == FpLeader(config_, ctx_.failed) && !team_ &&
+                     !host_.observing();
   if (!my_auction && !own && !fixed) return;
   for (const auto& t : m.teams) {
     if (std::find(t.members.begin(), t.members.end(), config_.id) ==

@@ -347,6 +347,7 @@ v1::Envelope ToProto(const Envelope& envelope, uint64_t seq) {
                    if (m.model) *p->mutable_model() = ToProto(*m.model);
                    p->set_withdrawn(m.withdrawn);
                    p->set_covered(m.covered);
+                   p->set_released(m.released);
                  },
                  [&](const Heartbeat& m) {
                    auto* p = out.mutable_heartbeat();
@@ -499,6 +500,7 @@ absl::StatusOr<Envelope> FromProto(const v1::Envelope& e) {
       if (p.has_model()) m.model = FromProto(p.model());
       m.withdrawn = p.withdrawn();
       m.covered = p.covered();
+      m.released = p.released();
       out.payload = std::move(m);
       break;
     }

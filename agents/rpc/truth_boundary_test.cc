@@ -248,6 +248,7 @@ const std::map<std::string, const char*>& Allowlist() {
       {"ObjectAnnouncement.model", kPeer},
       {"ObjectAnnouncement.withdrawn", kPeer},
       {"ObjectAnnouncement.covered", kPeer},
+      {"ObjectAnnouncement.released", kPeer},
       {"Envelope.heartbeat", kPeer},
       {"Heartbeat.position", kPeer},
       {"Heartbeat.velocity", kPeer},

@@ -122,9 +122,11 @@ INSTANTIATE_TEST_SUITE_P(Loss, Mission,
                                                 "loss30"}),
                          CaseName);
 
-// An object appearing at 120 s and drone 2 failing at 300 s.
+// An object appearing at 120 s and drone 2 failing at 300 s; in FP its
+// leader, left alone, gives its objects up to the other team's leader.
 INSTANTIATE_TEST_SUITE_P(Events, Mission,
-                         ::testing::Values(Case{"appearing", 4, 2, "AD"}),
+                         ::testing::Values(Case{"appearing", 4, 2, "AD"},
+                                           Case{"appearing", 4, 2, "FP"}),
                          CaseName);
 
 // The rest of the grid of every variant at k = 1-3 on both scenarios
