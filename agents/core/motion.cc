@@ -207,9 +207,10 @@ MotionSetpoint Motion::FollowLeader() {
   // FP: followers fly in formation beside their leader.
   const DroneId leader = FpLeader(config_, ctx_.failed);
   const auto it = ctx_.peers.find(leader);
-  // A leader silent for member_timeout_s has failed: its team cannot
-  // cover any more (fixed teams have no spare), so the follower explores on
-  // alone, as drones left over from the teams do (without observing).
+  // A leader silent for member_timeout_s has failed. The agent notes it in
+  // ctx_.failed before it flies, and the teams re-form round it (FpTeams);
+  // until this drone's view of the teams says so, it explores on rather
+  // than follow a silent leader.
   if (it != ctx_.peers.end() && ctx_.tick - it->second.heard_tick >
                                     config_.Ticks(config_.member_timeout_s)) {
     return Explore();
